@@ -1,0 +1,65 @@
+# cohflow: continuum-coupled multiscale toolkit for dense cohesive granular
+# flows. Layering (enforced by the target graph and by the `layering` test):
+#   apps -> continuum -> coupling -> dem
+# dem/ and coupling/ never include deal.II; only continuum/ and apps/ do.
+cmake_minimum_required(VERSION 3.18)
+
+find_package(deal.II 9.4 REQUIRED
+  HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR} /usr/share/cmake/deal.II)
+deal_ii_initialize_cached_variables()
+
+project(cohflow VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE MATCHES "^(Release|Debug)$")
+  message(FATAL_ERROR
+    "Pass -DCMAKE_BUILD_TYPE=Release or Debug (deal.II turns anything else "
+    "into Debug silently).")
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# The HDF5 that deal.II links is the Open MPI build.
+set(HDF5_PREFER_PARALLEL ON)
+find_package(HDF5 REQUIRED COMPONENTS C)
+if(NOT HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "cohflow needs the parallel (Open MPI) HDF5 that deal.II links: apt-get install libhdf5-openmpi-dev")
+endif()
+find_package(MPI REQUIRED COMPONENTS C CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark QUIET)
+find_package(Threads REQUIRED)
+
+
+enable_testing()
+include(GoogleTest)
+
+add_subdirectory(dem)
+add_subdirectory(coupling)
+add_subdirectory(continuum)
+add_subdirectory(apps)
+add_subdirectory(tests)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()
+
+# Formatting with deal.II's style (clang-format 14).
+find_program(CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(CLANG_FORMAT)
+  file(GLOB_RECURSE COHFLOW_FORMAT_SOURCES CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/dem/*.h ${PROJECT_SOURCE_DIR}/dem/*.cc
+    ${PROJECT_SOURCE_DIR}/coupling/*.h ${PROJECT_SOURCE_DIR}/coupling/*.cc
+    ${PROJECT_SOURCE_DIR}/continuum/*.h ${PROJECT_SOURCE_DIR}/continuum/*.cc
+    ${PROJECT_SOURCE_DIR}/apps/*.h ${PROJECT_SOURCE_DIR}/apps/*.cc
+    ${PROJECT_SOURCE_DIR}/tests/*.h ${PROJECT_SOURCE_DIR}/tests/*.cc
+    ${PROJECT_SOURCE_DIR}/bench/*.cc)
+  add_custom_target(format
+    COMMAND ${CLANG_FORMAT} -i ${COHFLOW_FORMAT_SOURCES}
+    COMMENT "clang-format (deal.II style)")
+  add_custom_target(check_format
+    COMMAND ${CLANG_FORMAT} --dry-run --Werror ${COHFLOW_FORMAT_SOURCES}
+    COMMENT "Checking deal.II formatting")
+endif()

@@ -1,0 +1,75 @@
+// The `cohflow` command line: `cohflow <verb> scene.prm [--output DIR]
+// [--force] [--resume] [--quiet]`, `cohflow <verb> --print-parameters`,
+// `cohflow info`, `cohflow --version`.
+
+#include <deal.II/base/mpi.h>
+
+#include <coupling/version.h>
+
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "driver.h"
+#include "info.h"
+#include "verb.h"
+
+int
+main(int argc, char **argv)
+{
+  using namespace cohflow;
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+
+  CLI::App cli{"cohflow: DEM-calibrated cohesive mu(I) rheology and "
+               "continuum granular flows",
+               "cohflow"};
+  cli.require_subcommand(1);
+  cli.set_version_flag("--version",
+                       coupling::code_version() + " (git " +
+                         coupling::git_revision() + ")");
+
+  cli.add_subcommand("info", "print versions of cohflow and its libraries")
+    ->callback([] { apps::print_info(std::cout); });
+
+  auto                             verbs = apps::make_verbs();
+  std::vector<apps::DriverOptions> options(verbs.size());
+  int                              exit_code = 0;
+  for (std::size_t i = 0; i < verbs.size(); ++i)
+    {
+      auto &verb = *verbs[i];
+      auto &o    = options[i];
+      auto *sub  = cli.add_subcommand(verb.name(), verb.summary());
+      sub->add_option("parameter_file",
+                      o.parameter_file,
+                      "parameter file (.prm or .json)");
+      sub->add_option("-o,--output",
+                      o.output,
+                      "output directory (default: out/<file stem>)");
+      sub->add_flag("--force", o.force, "overwrite existing results");
+      if (verb.can_resume())
+        sub->add_flag("--resume",
+                      o.resume,
+                      "continue an interrupted run from its last checkpoint");
+      sub->add_flag("-q,--quiet", o.quiet, "no progress output");
+      sub->add_flag("--print-parameters",
+                    o.print_parameters,
+                    "print the documented default parameter file and exit");
+      sub->callback(
+        [&verb, &o, &exit_code] { exit_code = apps::drive(verb, o); });
+    }
+
+  try
+    {
+      cli.parse(argc, argv);
+    }
+  catch (const CLI::ParseError &e)
+    {
+      return cli.exit(e);
+    }
+  catch (const std::exception &e)
+    {
+      std::cerr << "cohflow: error: " << e.what() << std::endl;
+      return 1;
+    }
+  return exit_code;
+}

@@ -1,0 +1,147 @@
+#include "parameter_file.h"
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace cohflow::apps
+{
+  namespace
+  {
+    std::string
+    trim(const std::string &s)
+    {
+      const auto first = s.find_first_not_of(" \t\r");
+      if (first == std::string::npos)
+        return "";
+      const auto last = s.find_last_not_of(" \t\r");
+      return s.substr(first, last - first + 1);
+    }
+
+    // Collapses the multi-line layout of deal.II's exception text.
+    std::string
+    one_line(const std::string &s)
+    {
+      std::istringstream in(s);
+      std::string        word, out;
+      while (in >> word)
+        out += (out.empty() ? "" : " ") + word;
+      return out;
+    }
+
+    // Walks a .prm file and calls visit(line_number, subsection, text) for
+    // every line, with comments stripped.
+    template <typename Visitor>
+    void
+    walk_prm(const std::filesystem::path &file, Visitor visit)
+    {
+      std::ifstream            in(file);
+      std::vector<std::string> path;
+      std::string              raw;
+      unsigned int             n = 0;
+      static const std::regex  subsection_re(R"(^subsection\s+(.*)$)");
+      while (std::getline(in, raw))
+        {
+          ++n;
+          const std::string text = trim(raw.substr(0, raw.find('#')));
+          std::smatch       m;
+          if (std::regex_match(text, m, subsection_re))
+            path.push_back(trim(m[1]));
+          else if (text == "end" && !path.empty())
+            path.pop_back();
+          if (!visit(n, path, text))
+            return;
+        }
+    }
+  } // namespace
+
+  std::string
+  join(const std::vector<std::string> &subsection)
+  {
+    std::string out;
+    for (const auto &s : subsection)
+      out += (out.empty() ? "" : "/") + s;
+    return out;
+  }
+
+  unsigned int
+  line_of_entry(const std::filesystem::path    &file,
+                const std::vector<std::string> &subsection,
+                const std::string              &entry)
+  {
+    unsigned int     found = 0;
+    const std::regex set_re(R"(^set\s+(.*?)\s*=.*$)");
+    walk_prm(file,
+             [&](unsigned int                    n,
+                 const std::vector<std::string> &path,
+                 const std::string              &text) {
+               std::smatch m;
+               if (path == subsection && std::regex_match(text, m, set_re) &&
+                   one_line(m[1]) == one_line(entry))
+                 found = n; // the last assignment wins, as in deal.II
+               return true;
+             });
+    return found;
+  }
+
+  std::vector<std::string>
+  subsection_at_line(const std::filesystem::path &file, unsigned int line)
+  {
+    std::vector<std::string> at;
+    walk_prm(file,
+             [&](unsigned int                    n,
+                 const std::vector<std::string> &path,
+                 const std::string &) {
+               at = path;
+               return n < line;
+             });
+    return at;
+  }
+
+  void
+  parse_parameter_file(dealii::ParameterHandler    &prm,
+                       const std::filesystem::path &file)
+  {
+    if (!std::filesystem::is_regular_file(file))
+      throw ParameterFileError("parameter file '" + file.string() +
+                               "' does not exist or is not a file");
+    try
+      {
+        prm.parse_input(file.string(),
+                        "",
+                        /*skip_undefined=*/false,
+                        /*assert_mandatory_entries_are_found=*/true);
+      }
+    catch (const dealii::ExceptionBase &e)
+      {
+        std::ostringstream info;
+        e.print_info(info);
+        std::string message = one_line(info.str());
+        // deal.II names the line; add the subsection it is in.
+        static const std::regex line_re(R"(Line <(\d+)>)");
+        std::smatch             m;
+        if (std::regex_search(message, m, line_re))
+          {
+            const auto path = subsection_at_line(file, std::stoul(m[1].str()));
+            if (!path.empty())
+              message += " (in subsection '" + join(path) + "')";
+          }
+        throw ParameterFileError("error in parameter file '" + file.string() +
+                                 "': " + message);
+      }
+  }
+
+  ParameterFileError
+  locate(const ParameterError &error, const std::filesystem::path &file)
+  {
+    const unsigned int line =
+      line_of_entry(file, error.subsection, error.entry);
+    std::string where = file.string();
+    where += line > 0 ? ":" + std::to_string(line) : " (default value)";
+    const std::string name = error.subsection.empty() ?
+                               error.entry :
+                               join(error.subsection) + "/" + error.entry;
+    return ParameterFileError("error in parameter file " + where +
+                              ": parameter '" + name + "': " + error.what());
+  }
+} // namespace cohflow::apps

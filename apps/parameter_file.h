@@ -1,0 +1,65 @@
+#pragma once
+
+// Reading a verb's parameter file with errors that name the file, the line,
+// the parameter and what is allowed, before any work starts.
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cohflow::apps
+{
+  /// A value that passed its Pattern but is inconsistent with the physics or
+  /// with another value (e.g. dmax < dmin). Thrown by parse_parameters().
+  class ParameterError : public std::runtime_error
+  {
+  public:
+    ParameterError(std::vector<std::string> subsection,
+                   std::string              entry,
+                   const std::string       &message)
+      : std::runtime_error(message)
+      , subsection(std::move(subsection))
+      , entry(std::move(entry))
+    {}
+
+    std::vector<std::string> subsection;
+    std::string              entry;
+  };
+
+  /// A parameter file could not be used; what() is the complete message.
+  class ParameterFileError : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
+  /// Line (1-based) at which @p entry of @p subsection is set in a .prm
+  /// file, or 0 if it is not set there (default value) or the file is not
+  /// in .prm syntax.
+  unsigned int
+  line_of_entry(const std::filesystem::path    &file,
+                const std::vector<std::string> &subsection,
+                const std::string              &entry);
+
+  /// The subsection path open at @p line of a .prm file.
+  std::vector<std::string>
+  subsection_at_line(const std::filesystem::path &file, unsigned int line);
+
+  /// Parses @p file (.prm or .json) into @p prm. Throws ParameterFileError
+  /// with a one-paragraph message for a missing file, an unknown entry or
+  /// subsection, and a value outside its Pattern.
+  void
+  parse_parameter_file(dealii::ParameterHandler    &prm,
+                       const std::filesystem::path &file);
+
+  /// Turns a ParameterError into the ParameterFileError a user sees.
+  ParameterFileError
+  locate(const ParameterError &error, const std::filesystem::path &file);
+
+  /// "a/b" for a subsection path.
+  std::string
+  join(const std::vector<std::string> &subsection);
+} // namespace cohflow::apps

@@ -1,0 +1,62 @@
+#pragma once
+
+// A `cohflow` subcommand that takes a parameter file. The driver
+// (driver.cc) does what every verb shares: --print-parameters, parsing with
+// located errors, the output-directory rules, writing the parameters used;
+// a verb only declares, parses and runs.
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <coupling/output_directory.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace cohflow::apps
+{
+  struct RunContext
+  {
+    std::filesystem::path            parameter_file;
+    const coupling::OutputDirectory &output;
+    /// The complete parameter set in effect, in .prm syntax (provenance).
+    std::string parameters_text;
+    bool        quiet;
+  };
+
+  class Verb
+  {
+  public:
+    virtual ~Verb() = default;
+
+    virtual std::string
+    name() const = 0;
+
+    virtual std::string
+    summary() const = 0;
+
+    /// Whether `--resume` continues an interrupted run of this verb.
+    virtual bool
+    can_resume() const
+    {
+      return false;
+    }
+
+    /// Declares every subsection and entry, with Patterns and documentation.
+    virtual void
+    declare_parameters(dealii::ParameterHandler &prm) const = 0;
+
+    /// Reads the parsed values; throws ParameterError for values that their
+    /// Pattern admits but the physics does not. No work is done here.
+    virtual void
+    parse_parameters(dealii::ParameterHandler &prm) = 0;
+
+    /// Does the work; returns the process exit code.
+    virtual int
+    run(const RunContext &context) = 0;
+  };
+
+  /// Every verb, in the order `cohflow --help` lists them.
+  std::vector<std::unique_ptr<Verb>>
+  make_verbs();
+} // namespace cohflow::apps

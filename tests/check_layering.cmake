@@ -1,0 +1,23 @@
+# Fails when a lower layer includes a higher one or deal.II:
+#   apps -> continuum -> coupling -> dem
+function(forbid dir pattern why)
+  file(GLOB_RECURSE files ${SOURCE_DIR}/${dir}/*.h ${SOURCE_DIR}/${dir}/*.cc)
+  foreach(f ${files})
+    file(STRINGS ${f} hits REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](${pattern})")
+    if(hits)
+      list(APPEND bad "${f}: ${hits} (${why})")
+    endif()
+  endforeach()
+  set(bad ${bad} PARENT_SCOPE)
+endfunction()
+
+set(all_bad)
+forbid(dem "deal\\.II/|coupling/|continuum/" "dem/ is below everything")
+list(APPEND all_bad ${bad})
+forbid(coupling "deal\\.II/|continuum/" "coupling/ is deal.II-free")
+list(APPEND all_bad ${bad})
+if(all_bad)
+  string(REPLACE ";" "\n" text "${all_bad}")
+  message(FATAL_ERROR "layering violated:\n${text}")
+endif()
+message(STATUS "layering ok")

@@ -1,0 +1,40 @@
+# Regression cases: a parameter file in this folder (or data/), expected
+# output in expected/<name>/. Update an expected file only after checking
+# that the change in output is intended, and say so in the commit message.
+find_program(NUMDIFF numdiff REQUIRED)
+
+# cohflow_regression(name VERB v PRM file [RANKS n] [ABS a] [REL r]
+#                    [EXPECT_ERROR regex] [LABELS l...])
+function(cohflow_regression name)
+  cmake_parse_arguments(R "" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR" "LABELS" ${ARGN})
+  if(NOT R_RANKS)
+    set(R_RANKS 1)
+  endif()
+  if(NOT R_ABS)
+    set(R_ABS 1e-12)
+  endif()
+  if(NOT R_REL)
+    set(R_REL 1e-8)
+  endif()
+  set(args -DCOHFLOW=$<TARGET_FILE:cohflow> -DVERB=${R_VERB}
+    -DPRM=${R_PRM} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}
+    -DRANKS=${R_RANKS} "-DMPIEXEC=${COHFLOW_MPIEXEC}"
+    -DNUMDIFF=${NUMDIFF} -DABS=${R_ABS} -DREL=${R_REL}
+    -DEXPECTED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/expected/${name})
+  if(DEFINED R_EXPECT_ERROR)
+    list(APPEND args "-DEXPECT_ERROR=${R_EXPECT_ERROR}")
+  endif()
+  add_test(NAME regression.${name}
+    COMMAND ${CMAKE_COMMAND} ${args} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_regression.cmake)
+  set(labels regression ${R_LABELS})
+  if(R_RANKS GREATER 1)
+    list(APPEND labels mpi)
+  endif()
+  set_tests_properties(regression.${name} PROPERTIES LABELS "${labels}"
+    PROCESSORS ${R_RANKS})
+endfunction()
+
+file(GLOB case_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cmake)
+foreach(case ${case_files})
+  include(${case})
+endforeach()

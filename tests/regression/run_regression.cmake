@@ -1,0 +1,48 @@
+# Runs one regression case:
+#   cohflow VERB PRM --output OUT --force --quiet   (under mpirun if RANKS>1)
+# then compares every file of EXPECTED_DIR with the same file in OUT using
+# numdiff (absolute tolerance ABS, relative tolerance REL).
+# With EXPECT_ERROR=regex the run must fail with exit code 2, print a
+# message matching the regex, and leave OUT without results.
+file(REMOVE_RECURSE ${OUT})
+set(command ${COHFLOW} ${VERB} ${PRM} --output ${OUT} --force --quiet)
+if(RANKS GREATER 1)
+  set(command ${MPIEXEC} -np ${RANKS} ${command})
+endif()
+execute_process(COMMAND ${command}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+
+if(DEFINED EXPECT_ERROR)
+  if(NOT rc EQUAL 2)
+    message(FATAL_ERROR "expected exit code 2, got ${rc}\n${out}\n${err}")
+  endif()
+  if(NOT err MATCHES "${EXPECT_ERROR}")
+    message(FATAL_ERROR "error message does not match '${EXPECT_ERROR}':\n${err}")
+  endif()
+  if(EXISTS ${OUT})
+    file(GLOB written ${OUT}/*)
+    if(written)
+      message(FATAL_ERROR "a refused run wrote files: ${written}")
+    endif()
+  endif()
+  message(STATUS "refused as expected: ${err}")
+  return()
+endif()
+
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cohflow failed (${rc}):\n${out}\n${err}")
+endif()
+file(GLOB expected RELATIVE ${EXPECTED_DIR} ${EXPECTED_DIR}/*)
+if(NOT expected)
+  message(FATAL_ERROR "no expected files in ${EXPECTED_DIR}")
+endif()
+foreach(f ${expected})
+  execute_process(COMMAND ${NUMDIFF} -q -a ${ABS} -r ${REL}
+      ${EXPECTED_DIR}/${f} ${OUT}/${f}
+    RESULT_VARIABLE diff_rc OUTPUT_VARIABLE diff_out ERROR_VARIABLE diff_err)
+  if(NOT diff_rc EQUAL 0)
+    execute_process(COMMAND ${NUMDIFF} -a ${ABS} -r ${REL}
+        ${EXPECTED_DIR}/${f} ${OUT}/${f} OUTPUT_VARIABLE diff_out)
+    message(FATAL_ERROR "${f} differs from the expected output:\n${diff_out}")
+  endif()
+endforeach()
