@@ -89,7 +89,7 @@ namespace cohflow::apps
     if (options.print_parameters)
       {
         if (is_root())
-          prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
+          print_documented_parameters(prm, std::cout);
         return 0;
       }
     if (options.parameter_file.empty())

@@ -1,5 +1,8 @@
 #include "parameter_file.h"
 
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
+
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -53,7 +56,69 @@ namespace cohflow::apps
             return;
         }
     }
+
+    // deal.II stores names mangled (non-alphanumerics as _XX in hex).
+    std::string
+    demangle(const std::string &s)
+    {
+      std::string out;
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (s[i] == '_' && i + 2 < s.size())
+          {
+            out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+            i += 2;
+          }
+        else
+          out += s[i];
+      return out;
+    }
+
+    void
+    print_tree(const boost::property_tree::ptree &tree,
+               const std::string                 &indent,
+               std::ostream                      &out)
+    {
+      bool first = true;
+      for (const auto &[key, node] : tree)
+        {
+          if (!first)
+            out << '\n';
+          first = false;
+          const std::string name = demangle(key);
+          if (node.count("value") > 0)
+            {
+              std::istringstream doc(node.get<std::string>("documentation", ""));
+              for (std::string line; std::getline(doc, line);)
+                out << indent << "# " << line << '\n';
+              out << indent << "# Allowed: "
+                  << one_line(node.get<std::string>("pattern_description", ""))
+                  << '\n'
+                  << indent << "set " << name << " = "
+                  << node.get<std::string>("value") << '\n';
+            }
+          else
+            {
+              out << indent << "subsection " << name << '\n';
+              print_tree(node, indent + "  ", out);
+              out << indent << "end\n";
+            }
+        }
+    }
   } // namespace
+
+  void
+  print_documented_parameters(const dealii::ParameterHandler &prm,
+                              std::ostream                   &out)
+  {
+    std::stringstream json;
+    prm.print_parameters(json,
+                         dealii::ParameterHandler::OutputStyle(
+                           dealii::ParameterHandler::JSON |
+                           dealii::ParameterHandler::KeepDeclarationOrder));
+    boost::property_tree::ptree tree;
+    boost::property_tree::read_json(json, tree);
+    print_tree(tree, "", out);
+  }
 
   std::string
   join(const std::vector<std::string> &subsection)

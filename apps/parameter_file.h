@@ -59,6 +59,12 @@ namespace cohflow::apps
   ParameterFileError
   locate(const ParameterError &error, const std::filesystem::path &file);
 
+  /// Prints the declared parameters as a valid .prm file in declaration
+  /// order, each entry with its documentation and what values it allows.
+  void
+  print_documented_parameters(const dealii::ParameterHandler &prm,
+                              std::ostream                   &out);
+
   /// "a/b" for a subsection path.
   std::string
   join(const std::vector<std::string> &subsection);
