@@ -1,0 +1,57 @@
+#pragma once
+
+// Run-time selection of a rheology by name (ASPECT-style plugins, LAMMPS's
+// one registration table): "set Model = cohesive mu(I)".
+
+#include <coupling/rheology.h>
+
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cohflow::coupling
+{
+  /// Everything a factory may use; each law reads the fields it needs.
+  struct RheologyParameters
+  {
+    GrainProperties      grains;
+    RheologyCoefficients coefficients;
+  };
+
+  using RheologyFactory =
+    std::function<std::unique_ptr<Rheology>(const RheologyParameters &)>;
+
+  /// Thrown for a name no law is registered under; what() lists the names.
+  class UnknownRheology : public std::invalid_argument
+  {
+  public:
+    using std::invalid_argument::invalid_argument;
+  };
+
+  /// Registers @p factory under @p name (replacing an existing entry).
+  void
+  register_rheology(const std::string &name,
+                    const std::string &description,
+                    RheologyFactory    factory);
+
+  /// The law registered under @p name, built from @p parameters (validated
+  /// first: std::invalid_argument for unphysical values).
+  std::unique_ptr<Rheology>
+  create_rheology(const std::string        &name,
+                  const RheologyParameters &parameters);
+
+  /// Registered names, in registration order; the built-in laws are
+  /// "mu(I)", "constant cohesion" and "cohesive mu(I)".
+  std::vector<std::string>
+  rheology_names();
+
+  /// One-line description of a registered law ("" if unknown).
+  std::string
+  rheology_description(const std::string &name);
+
+  /// "mu(I)|constant cohesion|cohesive mu(I)" (for a Selection pattern).
+  std::string
+  rheology_name_list(const std::string &separator = "|");
+} // namespace cohflow::coupling

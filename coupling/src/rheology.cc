@@ -1,0 +1,158 @@
+#include <coupling/rheology.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace cohflow::coupling
+{
+  double
+  mu_of_I(const RheologyCoefficients &c, double I)
+  {
+    return c.mu1 + (c.mu2 - c.mu1) * I / (I + c.I0);
+  }
+
+  double
+  dmu_dI(const RheologyCoefficients &c, double I)
+  {
+    return (c.mu2 - c.mu1) * c.I0 / ((I + c.I0) * (I + c.I0));
+  }
+
+  void
+  validate(const GrainProperties &g, const RheologyCoefficients &c)
+  {
+    auto require = [](bool ok, const std::string &what) {
+      if (!ok)
+        throw std::invalid_argument(what);
+    };
+    require(g.diameter > 0, "grain diameter must be > 0");
+    require(g.density > 0, "grain density must be > 0");
+    require(g.adhesion_force >= 0, "adhesion force must be >= 0");
+    require(c.mu1 >= 0, "mu1 must be >= 0");
+    require(c.mu2 > c.mu1, "mu2 must be > mu1 (mu(I) increases with I)");
+    require(c.mu2 < 1,
+            "mu2 must be < 1: mu is sin(phi'), and cos(phi') enters tau");
+    require(c.I0 > 0, "I0 must be > 0");
+    require(c.cohesion >= 0, "cohesion must be >= 0");
+    require(c.k0 >= 0, "k0 must be >= 0");
+    require(c.beta >= 0, "beta must be >= 0");
+    require(c.alpha >= 0, "alpha must be >= 0");
+    require(c.max_cohesive_inertial_number > 0 &&
+              c.max_cohesive_inertial_number < 1,
+            "the Ic clamp must lie in (0, 1)");
+  }
+
+  std::string
+  FlowCurveCheck::message() const
+  {
+    if (monotone)
+      return "";
+    std::ostringstream out;
+    out << "flow curve non-monotone in this range: tau(I) decreases for I in ["
+        << first_decreasing_I << ", " << last_decreasing_I
+        << "] (min dtau/dI / p = " << min_slope
+        << "); steady solutions are not unique there (shear banding)";
+    return out.str();
+  }
+
+  Rheology::Rheology(const GrainProperties &grains)
+    : grain(grains)
+  {}
+
+  double
+  Rheology::inertial_number(double gammadot, double p) const
+  {
+    return std::abs(gammadot) * grain.diameter * std::sqrt(grain.density / p);
+  }
+
+  double
+  Rheology::shear_rate(double I, double p) const
+  {
+    return I / grain.diameter * std::sqrt(p / grain.density);
+  }
+
+  StressState
+  Rheology::at_shear_rate(double gammadot, double p) const
+  {
+    return at_inertial_number(inertial_number(gammadot, p), p);
+  }
+
+  double
+  Rheology::dtau_drate(const StressState &state, double p) const
+  {
+    return state.dtau_dI * grain.diameter * std::sqrt(grain.density / p);
+  }
+
+  double
+  Rheology::yield_stress(double p) const
+  {
+    return at_inertial_number(0, p).shear_stress;
+  }
+
+  double
+  Rheology::effective_friction(double gammadot, double p) const
+  {
+    return at_shear_rate(gammadot, p).shear_stress / p;
+  }
+
+  ViscosityState
+  Rheology::viscosity(double gammadot, double p, double epsilon) const
+  {
+    ViscosityState v;
+    const double   g   = std::abs(gammadot);
+    v.regularized_rate = std::sqrt(g * g + epsilon * epsilon);
+    const double gr    = v.regularized_rate;
+    v.stress           = at_shear_rate(gr, p);
+    const double tau   = v.stress.shear_stress;
+    const double dtau  = dtau_drate(v.stress, p);
+    v.viscosity        = tau / gr;
+    // eta(gr) = tau(gr)/gr, gr'(g) = g/gr.
+    const double deta_dgr = (dtau * gr - tau) / (gr * gr);
+    v.dviscosity_drate    = deta_dgr * g / gr;
+    v.dstress_drate       = v.viscosity + g * v.dviscosity_drate;
+    return v;
+  }
+
+  FlowCurveCheck
+  Rheology::check_flow_curve(double       p,
+                             double       I_min,
+                             double       I_max,
+                             unsigned int n) const
+  {
+    FlowCurveCheck check;
+    bool           first = true;
+    const double   ratio = std::log(I_max / I_min) / std::max(1u, n - 1);
+    for (unsigned int i = 0; i < n; ++i)
+      {
+        const double      I     = I_min * std::exp(ratio * i);
+        const StressState s     = at_inertial_number(I, p);
+        const double      slope = s.dtau_dI / p;
+        check.ic_clamped        = check.ic_clamped || s.ic_clamped;
+        check.min_slope = i == 0 ? slope : std::min(check.min_slope, slope);
+        if (slope < 0)
+          {
+            check.monotone = false;
+            if (first)
+              check.first_decreasing_I = I;
+            first                   = false;
+            check.last_decreasing_I = I;
+          }
+      }
+    return check;
+  }
+
+  FlowCurveCheck
+  Rheology::check_flow_curve_at_adhesion_index(double       eta,
+                                               double       I_min,
+                                               double       I_max,
+                                               unsigned int n) const
+  {
+    if (grain.adhesion_force <= 0 || eta <= 0)
+      return check_flow_curve(1.0, I_min, I_max, n);
+    return check_flow_curve(grain.adhesion_force / (eta * grain.diameter),
+                            I_min,
+                            I_max,
+                            n);
+  }
+} // namespace cohflow::coupling
