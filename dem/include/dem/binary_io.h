@@ -1,0 +1,89 @@
+#pragma once
+
+// Raw binary (de)serialization for checkpoints: values are written with
+// their in-memory bytes, so a reloaded double is the same double and a
+// resumed run is bit-identical. Not a portable exchange format.
+
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace cohflow::dem::binary
+{
+  template <typename T>
+  void
+  write(std::ostream &out, const T &value)
+  {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.write(reinterpret_cast<const char *>(&value), sizeof(T));
+  }
+
+  template <typename T>
+  void
+  read(std::istream &in, T &value)
+  {
+    static_assert(std::is_trivially_copyable_v<T>);
+    in.read(reinterpret_cast<char *>(&value), sizeof(T));
+    if (!in)
+      throw std::runtime_error("checkpoint: unexpected end of data");
+  }
+
+  template <typename T>
+  void
+  write(std::ostream &out, const std::vector<T> &values)
+  {
+    write(out, static_cast<std::uint64_t>(values.size()));
+    out.write(reinterpret_cast<const char *>(values.data()),
+              values.size() * sizeof(T));
+  }
+
+  template <typename T>
+  void
+  read(std::istream &in, std::vector<T> &values)
+  {
+    std::uint64_t size = 0;
+    read(in, size);
+    if (size > (std::uint64_t(1) << 40) / sizeof(T))
+      throw std::runtime_error("checkpoint: implausible array size");
+    values.resize(size);
+    in.read(reinterpret_cast<char *>(values.data()), size * sizeof(T));
+    if (!in)
+      throw std::runtime_error("checkpoint: unexpected end of data");
+  }
+
+  inline void
+  write(std::ostream &out, const std::string &text)
+  {
+    write(out, std::vector<char>(text.begin(), text.end()));
+  }
+
+  inline void
+  read(std::istream &in, std::string &text)
+  {
+    std::vector<char> chars;
+    read(in, chars);
+    text.assign(chars.begin(), chars.end());
+  }
+
+  /// A tag that identifies a section; a mismatch means a foreign or
+  /// corrupt checkpoint.
+  inline void
+  write_tag(std::ostream &out, const std::string &tag)
+  {
+    write(out, tag);
+  }
+
+  inline void
+  expect_tag(std::istream &in, const std::string &tag)
+  {
+    std::string found;
+    read(in, found);
+    if (found != tag)
+      throw std::runtime_error("checkpoint: expected section '" + tag +
+                               "', found '" + found.substr(0, 40) + "'");
+  }
+} // namespace cohflow::dem::binary

@@ -1,0 +1,375 @@
+#pragma once
+
+// Contact dynamics of rigid disks and rigid clusters of disks in 2D
+// (Moreau–Jean, theta = 1/2, impulses as unknowns, nonlinear Gauss–Seidel
+// with the exact Signorini–Coulomb local solver). The method is described in
+// docs/dem_engine.md.
+//
+// Storage is structure-of-arrays: one contiguous array per quantity for
+// bodies, disks, neighbour pairs and contacts. A body is either a single
+// disk (the common case, handled with the closed-form diagonal local
+// solver) or a cluster of glued disks (rough walls; general 2x2 solver).
+// Each body dof (x, y, rotation) is either force-driven (free, under its
+// external force) or velocity-driven (its velocity is imposed and contact
+// impulses do not change it).
+
+#include <dem/snapshot.h>
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace cohflow::dem
+{
+  enum class Dof : unsigned int
+  {
+    x        = 0,
+    y        = 1,
+    rotation = 2
+  };
+
+  struct SolverSettings
+  {
+    double time_step = 1e-3;
+    double friction  = 0.4;
+    /// NLGS stops when the quadratic mean of the impulse changes of a sweep,
+    /// relative to the mean impulse, is below tolerance AND the largest one
+    /// is below max_to_mean_ratio * tolerance (the "QM/16" criterion: a
+    /// newly created contact cannot hide in the mean).
+    double       tolerance         = 1e-4;
+    double       max_to_mean_ratio = 16.7;
+    unsigned int max_sweeps        = 2000;
+    /// Alternate forward and backward sweeps (symmetric Gauss–Seidel).
+    bool alternate_directions = false;
+    /// Verlet margin: pairs closer than this (gap) are kept; the list is
+    /// rebuilt when a disk has moved more than half of it.
+    double neighbour_margin = 0.2;
+    /// Pairs with a gap below this at the mid-step enter the contact
+    /// problem (gap anticipation decides whether they carry an impulse).
+    double contact_alert = 0.05;
+    /// > 0: periodic in x with this length.
+    double periodic_width = 0;
+  };
+
+  /// Per-step NLGS report.
+  struct StepStatistics
+  {
+    unsigned int sweeps             = 0;
+    double       mean_residual      = 0; ///< quadratic mean, relative
+    double       max_residual       = 0; ///< maximum, relative
+    bool         converged          = true;
+    std::size_t  n_contacts         = 0; ///< contacts in the problem
+    std::size_t  n_active           = 0; ///< carrying a non-zero impulse
+    bool         rebuilt_neighbours = false;
+  };
+
+  /// Accumulated over the run; non-convergence is counted, never hidden.
+  struct SolverSummary
+  {
+    std::uint64_t steps                = 0;
+    std::uint64_t steps_not_converged  = 0;
+    std::uint64_t total_sweeps         = 0;
+    unsigned int  max_sweeps_in_a_step = 0;
+    double        worst_mean_residual  = 0;
+    double        worst_max_residual   = 0;
+    std::uint64_t neighbour_rebuilds   = 0;
+
+    double
+    mean_sweeps_per_step() const
+    {
+      return steps ? double(total_sweeps) / steps : 0.0;
+    }
+  };
+
+  /// Memory of the engine's arrays, for the performance notes.
+  struct MemoryUse
+  {
+    double bytes_per_body    = 0;
+    double bytes_per_disk    = 0;
+    double bytes_per_contact = 0; ///< contact arrays
+    double bytes_per_pair    = 0; ///< Verlet pair arrays
+  };
+
+  class ContactDynamics
+  {
+  public:
+    explicit ContactDynamics(const SolverSettings &settings);
+
+    /// A free rigid disk of the given areal density: m = rho pi R^2,
+    /// J = m R^2 / 2. Returns its body index (equal to its disk index when
+    /// every disk is added before the first cluster).
+    std::size_t
+    add_disk(const Eigen::Vector2d &position, double radius, double density);
+
+    /// A rigid cluster of disks glued at @p offsets from @p position (its
+    /// reference point). Returns its body index.
+    std::size_t
+    add_cluster(const Eigen::Vector2d              &position,
+                const std::vector<Eigen::Vector2d> &offsets,
+                const std::vector<double>          &radii,
+                double                              mass,
+                double                              inertia);
+
+    /// Makes @p dof of @p body velocity-driven at @p velocity.
+    void
+    impose_velocity(std::size_t body, Dof dof, double velocity);
+
+    void
+    set_velocity(std::size_t body, const Eigen::Vector2d &v, double omega);
+
+    void
+    set_external_force(std::size_t            body,
+                       const Eigen::Vector2d &f,
+                       double                 torque);
+
+    /// Turns gravity on (a body force m g on force-driven dofs).
+    void
+    enable_gravity(const Eigen::Vector2d &g);
+
+    /// Turns adhesion on: f_c = 2 pi chi sqrt(R_i R_j) for contacts whose
+    /// mid-step gap is <= gap_tolerance. chi = 0 still runs the cohesive
+    /// path (that is what the bit-identity test compares).
+    void
+    enable_adhesion(double chi, double gap_tolerance);
+
+    /// One Moreau–Jean step.
+    void
+    step();
+
+    /// The effects built into the step, one line each, for the run log.
+    std::vector<std::string>
+    active_effects() const;
+
+    Snapshot
+    snapshot() const;
+
+    // --- state access -------------------------------------------------
+    double
+    time() const
+    {
+      return time_;
+    }
+    std::size_t
+    n_bodies() const
+    {
+      return body_.x.size();
+    }
+    std::size_t
+    n_disks() const
+    {
+      return disk_.radius.size();
+    }
+    std::size_t
+    n_contacts() const
+    {
+      return contact_.a.size();
+    }
+    Eigen::Vector2d
+    position(std::size_t body) const
+    {
+      return {body_.x[body], body_.y[body]};
+    }
+    Eigen::Vector2d
+    velocity(std::size_t body) const
+    {
+      return {body_.vx[body], body_.vy[body]};
+    }
+    double
+    angular_velocity(std::size_t body) const
+    {
+      return body_.omega[body];
+    }
+    double
+    mass(std::size_t body) const
+    {
+      return body_.mass[body];
+    }
+    double
+    inertia(std::size_t body) const
+    {
+      return body_.inertia[body];
+    }
+    double
+    disk_radius(std::size_t disk) const
+    {
+      return disk_.radius[disk];
+    }
+    std::size_t
+    body_of_disk(std::size_t disk) const
+    {
+      return disk_.body[disk];
+    }
+    /// Kinetic energy of the force-driven dofs (imposed dofs excluded).
+    double
+    kinetic_energy() const;
+    /// Largest overlap (-gap) over the current contacts, >= 0.
+    double
+    max_overlap() const;
+
+    const SolverSettings &
+    settings() const
+    {
+      return settings_;
+    }
+    SolverSettings &
+    settings()
+    {
+      return settings_;
+    }
+    const StepStatistics &
+    last_step() const
+    {
+      return last_step_;
+    }
+    const SolverSummary &
+    summary() const
+    {
+      return summary_;
+    }
+    MemoryUse
+    memory_use() const;
+
+    // --- pieces of a step, public for the benchmarks ------------------
+    /// Prediction, detection, contact frames, warm start: everything up
+    /// to the NLGS iterations.
+    void
+    prepare_contact_problem();
+    /// One NLGS sweep over the current contacts; returns the relative
+    /// quadratic-mean impulse change.
+    double
+    sweep_once();
+
+    // --- checkpoint ---------------------------------------------------
+    /// Binary state (bodies, disks, neighbour pairs with their warm-start
+    /// impulses, contacts, time, statistics, settings, effects). Loading it
+    /// into an engine continues bit-identically.
+    void
+    save_state(std::ostream &out) const;
+    void
+    load_state(std::istream &in);
+
+  private:
+    struct BodyArrays
+    {
+      std::vector<double> x, y, angle, vx, vy, omega;
+      std::vector<double> x_mid, y_mid, angle_mid;
+      std::vector<double> inv_mass_x, inv_mass_y, inv_inertia;
+      std::vector<double> mass, inertia;
+      std::vector<double> fx, fy, torque;
+      /// One disk at zero offset, isotropic translation mobility: its
+      /// contacts with another such body have W_nt = 0 exactly.
+      std::vector<std::uint8_t> simple_disk;
+      std::vector<std::uint8_t> is_cluster;
+      std::vector<std::uint8_t> mobile; ///< some dof is force-driven
+
+      template <typename F>
+      void
+      for_each(F &&f);
+    };
+
+    struct DiskArrays
+    {
+      std::vector<std::uint32_t> body;
+      std::vector<double>        radius, offset_x, offset_y;
+      std::vector<double>        x, y;         ///< mid-step, wrapped
+      std::vector<double>        ref_x, ref_y; ///< at the last pair build
+
+      template <typename F>
+      void
+      for_each(F &&f);
+    };
+
+    /// Verlet pairs, sorted by (i, j); they carry the warm-start impulses.
+    struct PairArrays
+    {
+      std::vector<std::uint32_t> i, j;
+      std::vector<double>        r_n, r_t;
+
+      template <typename F>
+      void
+      for_each(F &&f);
+    };
+
+    struct ContactArrays
+    {
+      std::vector<std::uint32_t> pair, a, b;
+      std::vector<double>        nx, ny;
+      std::vector<double>        a_n, a_t, b_n, b_t; ///< lever-arm cross terms
+      std::vector<double>        w_nn, w_nt, w_tt;
+      std::vector<double> approach; ///< gap anticipation, max(0,g)/(theta h)
+      std::vector<double> cohesion; ///< f_c h (adhesion only)
+      std::vector<double> gap;
+      std::vector<double> r_n, r_t;
+      std::vector<std::uint8_t> general;
+
+      template <typename F>
+      void
+      for_each(F &&f);
+    };
+
+    struct SweepResult
+    {
+      double      sum_dr2 = 0, max_dr2 = 0, sum_abs_rn = 0;
+      std::size_t n_active = 0;
+    };
+
+    std::size_t
+    add_body(const Eigen::Vector2d &position, double mass, double inertia);
+    void
+    predict_midpoint();
+    /// Offset of disk @p d from its body's centre at the mid-step angle.
+    std::pair<double, double>
+    rotated_offset(std::size_t d) const;
+    void
+    update_disk_positions();
+    bool
+    neighbour_list_is_stale() const;
+    void
+    rebuild_neighbour_list();
+    template <bool gravity>
+    void
+    compute_free_velocity();
+    template <bool adhesion>
+    void
+    build_contacts();
+    void
+    apply_impulse(std::size_t k, double dr_n, double dr_t);
+    template <bool adhesion>
+    SweepResult
+    sweep(bool forward);
+    template <bool adhesion>
+    void
+    solve_contact_problem();
+    template <bool adhesion, bool gravity>
+    void
+    step_with();
+    void
+    store_impulses();
+    void
+    finish_positions();
+    double
+    wrap_x(double x) const;
+    bool
+    converged(const SweepResult &r, StepStatistics &stats) const;
+
+    SolverSettings  settings_;
+    bool            adhesion_on_            = false;
+    double          chi_                    = 0;
+    double          adhesion_gap_tolerance_ = 0;
+    bool            gravity_on_             = false;
+    Eigen::Vector2d gravity_{0, 0};
+
+    double         time_        = 0;
+    bool           pairs_valid_ = false;
+    BodyArrays     body_;
+    DiskArrays     disk_;
+    PairArrays     pair_;
+    ContactArrays  contact_;
+    StepStatistics last_step_;
+    SolverSummary  summary_;
+  };
+} // namespace cohflow::dem

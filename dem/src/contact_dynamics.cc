@@ -1,0 +1,816 @@
+#include <dem/binary_io.h>
+#include <dem/contact_dynamics.h>
+#include <dem/local_solver.h>
+#include <dem/neighbour_list.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace cohflow::dem
+{
+  namespace
+  {
+    constexpr double theta = 0.5;
+    constexpr double pi    = 3.14159265358979323846;
+
+    double
+    cross(double ax, double ay, double bx, double by)
+    {
+      return ax * by - ay * bx;
+    }
+  } // namespace
+
+  template <typename F>
+  void
+  ContactDynamics::BodyArrays::for_each(F &&f)
+  {
+    for (auto *v : {&x,
+                    &y,
+                    &angle,
+                    &vx,
+                    &vy,
+                    &omega,
+                    &x_mid,
+                    &y_mid,
+                    &angle_mid,
+                    &inv_mass_x,
+                    &inv_mass_y,
+                    &inv_inertia,
+                    &mass,
+                    &inertia,
+                    &fx,
+                    &fy,
+                    &torque})
+      f(*v);
+    for (auto *v : {&simple_disk, &is_cluster, &mobile})
+      f(*v);
+  }
+
+  template <typename F>
+  void
+  ContactDynamics::DiskArrays::for_each(F &&f)
+  {
+    f(body);
+    for (auto *v : {&radius, &offset_x, &offset_y, &x, &y, &ref_x, &ref_y})
+      f(*v);
+  }
+
+  template <typename F>
+  void
+  ContactDynamics::PairArrays::for_each(F &&f)
+  {
+    f(i);
+    f(j);
+    f(r_n);
+    f(r_t);
+  }
+
+  template <typename F>
+  void
+  ContactDynamics::ContactArrays::for_each(F &&f)
+  {
+    for (auto *v : {&pair, &a, &b})
+      f(*v);
+    for (auto *v : {&nx,
+                    &ny,
+                    &a_n,
+                    &a_t,
+                    &b_n,
+                    &b_t,
+                    &w_nn,
+                    &w_nt,
+                    &w_tt,
+                    &approach,
+                    &cohesion,
+                    &gap,
+                    &r_n,
+                    &r_t})
+      f(*v);
+    f(general);
+  }
+
+  ContactDynamics::ContactDynamics(const SolverSettings &settings)
+    : settings_(settings)
+  {
+    if (!(settings.time_step > 0) || !(settings.tolerance > 0) ||
+        settings.max_sweeps == 0 || settings.friction < 0 ||
+        !(settings.neighbour_margin > settings.contact_alert) ||
+        settings.contact_alert < 0)
+      throw std::invalid_argument(
+        "SolverSettings: need time_step > 0, tolerance > 0, max_sweeps > 0, "
+        "friction >= 0 and neighbour_margin > contact_alert >= 0");
+  }
+
+  // ---------------------------------------------------------------- bodies
+
+  std::size_t
+  ContactDynamics::add_body(const Eigen::Vector2d &position,
+                            double                 mass,
+                            double                 inertia)
+  {
+    if (!(mass > 0) || !(inertia > 0))
+      throw std::invalid_argument("a body needs a positive mass and inertia");
+    const std::size_t id = n_bodies();
+    body_.for_each([](auto &v) { v.emplace_back(); });
+    body_.x[id]           = wrap_x(position.x());
+    body_.y[id]           = position.y();
+    body_.mass[id]        = mass;
+    body_.inertia[id]     = inertia;
+    body_.inv_mass_x[id]  = 1 / mass;
+    body_.inv_mass_y[id]  = 1 / mass;
+    body_.inv_inertia[id] = 1 / inertia;
+    body_.mobile[id]      = 1;
+    pairs_valid_          = false;
+    return id;
+  }
+
+  std::size_t
+  ContactDynamics::add_disk(const Eigen::Vector2d &position,
+                            double                 radius,
+                            double                 density)
+  {
+    const double m        = density * pi * radius * radius;
+    const auto   id       = add_body(position, m, 0.5 * m * radius * radius);
+    body_.simple_disk[id] = 1;
+    disk_.for_each([](auto &v) { v.emplace_back(); });
+    disk_.body.back()   = static_cast<std::uint32_t>(id);
+    disk_.radius.back() = radius;
+    return id;
+  }
+
+  std::size_t
+  ContactDynamics::add_cluster(const Eigen::Vector2d              &position,
+                               const std::vector<Eigen::Vector2d> &offsets,
+                               const std::vector<double>          &radii,
+                               double                              mass,
+                               double                              inertia)
+  {
+    if (offsets.size() != radii.size() || offsets.empty())
+      throw std::invalid_argument("add_cluster: one radius per offset");
+    const auto id        = add_body(position, mass, inertia);
+    body_.is_cluster[id] = 1;
+    for (std::size_t k = 0; k < radii.size(); ++k)
+      {
+        disk_.for_each([](auto &v) { v.emplace_back(); });
+        disk_.body.back()     = static_cast<std::uint32_t>(id);
+        disk_.radius.back()   = radii[k];
+        disk_.offset_x.back() = offsets[k].x();
+        disk_.offset_y.back() = offsets[k].y();
+      }
+    return id;
+  }
+
+  void
+  ContactDynamics::impose_velocity(std::size_t body, Dof dof, double velocity)
+  {
+    switch (dof)
+      {
+        case Dof::x:
+          body_.inv_mass_x[body] = 0;
+          body_.vx[body]         = velocity;
+          break;
+        case Dof::y:
+          body_.inv_mass_y[body] = 0;
+          body_.vy[body]         = velocity;
+          break;
+        case Dof::rotation:
+          body_.inv_inertia[body] = 0;
+          body_.omega[body]       = velocity;
+          break;
+      }
+    const bool isotropic    = body_.inv_mass_x[body] == body_.inv_mass_y[body];
+    body_.simple_disk[body] = body_.simple_disk[body] && isotropic;
+    body_.mobile[body]      = body_.inv_mass_x[body] > 0 ||
+                         body_.inv_mass_y[body] > 0 ||
+                         body_.inv_inertia[body] > 0;
+    pairs_valid_ = false;
+  }
+
+  void
+  ContactDynamics::set_velocity(std::size_t            body,
+                                const Eigen::Vector2d &v,
+                                double                 omega)
+  {
+    body_.vx[body]    = v.x();
+    body_.vy[body]    = v.y();
+    body_.omega[body] = omega;
+  }
+
+  void
+  ContactDynamics::set_external_force(std::size_t            body,
+                                      const Eigen::Vector2d &f,
+                                      double                 torque)
+  {
+    body_.fx[body]     = f.x();
+    body_.fy[body]     = f.y();
+    body_.torque[body] = torque;
+  }
+
+  void
+  ContactDynamics::enable_gravity(const Eigen::Vector2d &g)
+  {
+    gravity_on_ = true;
+    gravity_    = g;
+  }
+
+  void
+  ContactDynamics::enable_adhesion(double chi, double gap_tolerance)
+  {
+    if (chi < 0 || gap_tolerance < 0)
+      throw std::invalid_argument("enable_adhesion: chi and tolerance >= 0");
+    adhesion_on_            = true;
+    chi_                    = chi;
+    adhesion_gap_tolerance_ = gap_tolerance;
+  }
+
+  std::vector<std::string>
+  ContactDynamics::active_effects() const
+  {
+    std::vector<std::string> effects;
+    std::ostringstream       s;
+    s << "contact: Signorini-Coulomb, zero restitution, mu = "
+      << settings_.friction;
+    effects.push_back(s.str());
+    if (adhesion_on_)
+      {
+        s.str("");
+        s << "adhesion at contact: f_c = 2 pi chi sqrt(Ri Rj), chi = " << chi_
+          << ", gap tolerance " << adhesion_gap_tolerance_;
+        effects.push_back(s.str());
+      }
+    if (gravity_on_)
+      {
+        s.str("");
+        s << "gravity: (" << gravity_.x() << ", " << gravity_.y() << ")";
+        effects.push_back(s.str());
+      }
+    if (settings_.periodic_width > 0)
+      {
+        s.str("");
+        s << "periodic in x, width " << settings_.periodic_width;
+        effects.push_back(s.str());
+      }
+    std::size_t imposed = 0, clusters = 0;
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      {
+        imposed += (body_.inv_mass_x[b] == 0) + (body_.inv_mass_y[b] == 0) +
+                   (body_.inv_inertia[b] == 0);
+        clusters += body_.is_cluster[b];
+      }
+    s.str("");
+    s << "bodies: " << n_bodies() << " (" << clusters << " clusters), "
+      << imposed << " velocity-driven dofs";
+    effects.push_back(s.str());
+    return effects;
+  }
+
+  double
+  ContactDynamics::wrap_x(double x) const
+  {
+    const double L = settings_.periodic_width;
+    if (L > 0)
+      {
+        x -= L * std::floor(x / L);
+        if (x >= L) // rounding of a tiny negative x
+          x -= L;
+      }
+    return x;
+  }
+
+  // ------------------------------------------------------------ time step
+
+  void
+  ContactDynamics::predict_midpoint()
+  {
+    const double h = settings_.time_step * (1 - theta);
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      {
+        body_.x_mid[b]     = body_.x[b] + h * body_.vx[b];
+        body_.y_mid[b]     = body_.y[b] + h * body_.vy[b];
+        body_.angle_mid[b] = body_.angle[b] + h * body_.omega[b];
+      }
+    update_disk_positions();
+  }
+
+  std::pair<double, double>
+  ContactDynamics::rotated_offset(std::size_t d) const
+  {
+    const auto b = disk_.body[d];
+    if (!body_.is_cluster[b])
+      return {0.0, 0.0};
+    const double angle = body_.angle_mid[b];
+    if (angle == 0)
+      return {disk_.offset_x[d], disk_.offset_y[d]};
+    const double c = std::cos(angle), s = std::sin(angle);
+    return {c * disk_.offset_x[d] - s * disk_.offset_y[d],
+            s * disk_.offset_x[d] + c * disk_.offset_y[d]};
+  }
+
+  void
+  ContactDynamics::update_disk_positions()
+  {
+    for (std::size_t d = 0; d < n_disks(); ++d)
+      {
+        const auto b        = disk_.body[d];
+        const auto [ox, oy] = rotated_offset(d);
+        disk_.x[d]          = wrap_x(body_.x_mid[b] + ox);
+        disk_.y[d]          = body_.y_mid[b] + oy;
+      }
+  }
+
+  bool
+  ContactDynamics::neighbour_list_is_stale() const
+  {
+    if (!pairs_valid_)
+      return true;
+    const double limit2 =
+      0.25 * settings_.neighbour_margin * settings_.neighbour_margin;
+    for (std::size_t d = 0; d < n_disks(); ++d)
+      {
+        const double dx =
+          minimum_image(disk_.x[d] - disk_.ref_x[d], settings_.periodic_width);
+        const double dy = disk_.y[d] - disk_.ref_y[d];
+        if (dx * dx + dy * dy > limit2)
+          return true;
+      }
+    return false;
+  }
+
+  void
+  ContactDynamics::rebuild_neighbour_list()
+  {
+    const PairSearchInput input{disk_.x,
+                                disk_.y,
+                                disk_.radius,
+                                disk_.body,
+                                body_.mobile,
+                                settings_.neighbour_margin,
+                                settings_.periodic_width};
+    const auto            found = find_pairs_with_cell_list(input);
+
+    // Carry the warm-start impulses over by a merge of the sorted lists.
+    PairArrays  next;
+    std::size_t old = 0;
+    for (const auto &p : found)
+      {
+        while (
+          old < pair_.i.size() &&
+          (pair_.i[old] < p.i || (pair_.i[old] == p.i && pair_.j[old] < p.j)))
+          ++old;
+        const bool kept =
+          old < pair_.i.size() && pair_.i[old] == p.i && pair_.j[old] == p.j;
+        next.i.push_back(p.i);
+        next.j.push_back(p.j);
+        next.r_n.push_back(kept ? pair_.r_n[old] : 0.0);
+        next.r_t.push_back(kept ? pair_.r_t[old] : 0.0);
+      }
+    pair_        = std::move(next);
+    disk_.ref_x  = disk_.x;
+    disk_.ref_y  = disk_.y;
+    pairs_valid_ = true;
+  }
+
+  template <bool gravity>
+  void
+  ContactDynamics::compute_free_velocity()
+  {
+    const double h = settings_.time_step;
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      {
+        double fx = body_.fx[b], fy = body_.fy[b];
+        if constexpr (gravity)
+          {
+            fx += body_.mass[b] * gravity_.x();
+            fy += body_.mass[b] * gravity_.y();
+          }
+        body_.vx[b] += h * body_.inv_mass_x[b] * fx;
+        body_.vy[b] += h * body_.inv_mass_y[b] * fy;
+        body_.omega[b] += h * body_.inv_inertia[b] * body_.torque[b];
+      }
+  }
+
+  template <bool adhesion>
+  void
+  ContactDynamics::build_contacts()
+  {
+    contact_.for_each([](auto &v) { v.clear(); });
+    const double h        = settings_.time_step;
+    const double fc_scale = 2 * pi * chi_ * h;
+    for (std::size_t p = 0; p < pair_.i.size(); ++p)
+      {
+        const auto   i = pair_.i[p], j = pair_.j[p];
+        const double dx =
+          minimum_image(disk_.x[j] - disk_.x[i], settings_.periodic_width);
+        const double dy   = disk_.y[j] - disk_.y[i];
+        const double dist = std::sqrt(dx * dx + dy * dy);
+        const double ri = disk_.radius[i], rj = disk_.radius[j];
+        const double gap = dist - ri - rj;
+        if (gap >= settings_.contact_alert)
+          {
+            pair_.r_n[p] = pair_.r_t[p] = 0; // no stale warm start later
+            continue;
+          }
+        const auto   a = disk_.body[i], b = disk_.body[j];
+        const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
+
+        // Lever arms from each body's centre to the contact point; exact
+        // zeros for plain disks so that their W_nt is exactly zero.
+        double a_n = 0, a_t = ri, b_n = 0, b_t = -rj;
+        if (body_.is_cluster[a])
+          {
+            const auto [ox, oy] = rotated_offset(i);
+            a_n                 = cross(ox + ri * nx, oy + ri * ny, nx, ny);
+            a_t                 = cross(ox + ri * nx, oy + ri * ny, tx, ty);
+          }
+        if (body_.is_cluster[b])
+          {
+            const auto [ox, oy] = rotated_offset(j);
+            b_n                 = cross(ox - rj * nx, oy - rj * ny, nx, ny);
+            b_t                 = cross(ox - rj * nx, oy - rj * ny, tx, ty);
+          }
+        const bool general = !(body_.simple_disk[a] && body_.simple_disk[b]);
+        double     w_nn, w_nt, w_tt;
+        if (!general)
+          {
+            const double m = body_.inv_mass_x[a] + body_.inv_mass_x[b];
+            w_nn           = m;
+            w_nt           = 0;
+            w_tt           = m + body_.inv_inertia[a] * ri * ri +
+                   body_.inv_inertia[b] * rj * rj;
+          }
+        else
+          {
+            const auto block = [&](std::size_t body, double ln, double lt) {
+              const double mx = body_.inv_mass_x[body];
+              const double my = body_.inv_mass_y[body];
+              const double jj = body_.inv_inertia[body];
+              return LocalDelassus{mx * nx * nx + my * ny * ny + jj * ln * ln,
+                                   mx * nx * tx + my * ny * ty + jj * ln * lt,
+                                   mx * tx * tx + my * ty * ty + jj * lt * lt};
+            };
+            const auto wa = block(a, a_n, a_t), wb = block(b, b_n, b_t);
+            w_nn = wa.nn + wb.nn;
+            w_nt = wa.nt + wb.nt;
+            w_tt = wa.tt + wb.tt;
+          }
+        contact_.pair.push_back(static_cast<std::uint32_t>(p));
+        contact_.a.push_back(a);
+        contact_.b.push_back(b);
+        contact_.nx.push_back(nx);
+        contact_.ny.push_back(ny);
+        contact_.a_n.push_back(a_n);
+        contact_.a_t.push_back(a_t);
+        contact_.b_n.push_back(b_n);
+        contact_.b_t.push_back(b_t);
+        contact_.w_nn.push_back(w_nn);
+        contact_.w_nt.push_back(w_nt);
+        contact_.w_tt.push_back(w_tt);
+        contact_.approach.push_back(std::max(0.0, gap) / (theta * h));
+        contact_.gap.push_back(gap);
+        contact_.r_n.push_back(pair_.r_n[p]);
+        contact_.r_t.push_back(pair_.r_t[p]);
+        contact_.general.push_back(general);
+        if constexpr (adhesion)
+          contact_.cohesion.push_back(gap <= adhesion_gap_tolerance_ ?
+                                        fc_scale * std::sqrt(ri * rj) :
+                                        0.0);
+      }
+  }
+
+  inline void
+  ContactDynamics::apply_impulse(std::size_t k, double dr_n, double dr_t)
+  {
+    const double nx = contact_.nx[k], ny = contact_.ny[k];
+    const double px = dr_n * nx - dr_t * ny; // dr_n n + dr_t t
+    const double py = dr_n * ny + dr_t * nx;
+    const auto   a = contact_.a[k], b = contact_.b[k];
+    body_.vx[b] += body_.inv_mass_x[b] * px;
+    body_.vy[b] += body_.inv_mass_y[b] * py;
+    body_.omega[b] +=
+      body_.inv_inertia[b] * (contact_.b_n[k] * dr_n + contact_.b_t[k] * dr_t);
+    body_.vx[a] -= body_.inv_mass_x[a] * px;
+    body_.vy[a] -= body_.inv_mass_y[a] * py;
+    body_.omega[a] -=
+      body_.inv_inertia[a] * (contact_.a_n[k] * dr_n + contact_.a_t[k] * dr_t);
+  }
+
+  template <bool adhesion>
+  ContactDynamics::SweepResult
+  ContactDynamics::sweep(bool forward)
+  {
+    SweepResult  result;
+    const double mu = settings_.friction;
+    const auto   n  = static_cast<std::ptrdiff_t>(n_contacts());
+    for (std::ptrdiff_t s = 0; s < n; ++s)
+      {
+        const std::size_t k = forward ? s : n - 1 - s;
+        const auto        a = contact_.a[k], b = contact_.b[k];
+        const double      nx = contact_.nx[k], ny = contact_.ny[k];
+        const double      dvx = body_.vx[b] - body_.vx[a];
+        const double      dvy = body_.vy[b] - body_.vy[a];
+        const double      wa = body_.omega[a], wb = body_.omega[b];
+        const double      u_n = dvx * nx + dvy * ny + wb * contact_.b_n[k] -
+                           wa * contact_.a_n[k] + contact_.approach[k];
+        const double u_t =
+          -dvx * ny + dvy * nx + wb * contact_.b_t[k] - wa * contact_.a_t[k];
+        const LocalDelassus w{contact_.w_nn[k],
+                              contact_.w_nt[k],
+                              contact_.w_tt[k]};
+        const double        r_n = contact_.r_n[k], r_t = contact_.r_t[k];
+        const double        q_n = u_n - (w.nn * r_n + w.nt * r_t);
+        const double        q_t = u_t - (w.nt * r_n + w.tt * r_t);
+        LocalImpulse        r;
+        if constexpr (adhesion)
+          r = contact_.general[k] ? solve_adhesive_contact<true>(
+                                      q_n, q_t, w, mu, contact_.cohesion[k]) :
+                                    solve_adhesive_contact<false>(
+                                      q_n, q_t, w, mu, contact_.cohesion[k]);
+        else
+          r = contact_.general[k] ? solve_general_contact(q_n, q_t, w, mu) :
+                                    solve_diagonal_contact(q_n, q_t, w, mu);
+        const double dr_n = r.n - r_n, dr_t = r.t - r_t;
+        if (dr_n != 0 || dr_t != 0)
+          {
+            apply_impulse(k, dr_n, dr_t);
+            contact_.r_n[k] = r.n;
+            contact_.r_t[k] = r.t;
+          }
+        const double dr2 = dr_n * dr_n + dr_t * dr_t;
+        result.sum_dr2 += dr2;
+        result.max_dr2 = std::max(result.max_dr2, dr2);
+        if (r.n != 0 || r.t != 0)
+          {
+            ++result.n_active;
+            result.sum_abs_rn += std::abs(r.n);
+          }
+      }
+    return result;
+  }
+
+  bool
+  ContactDynamics::converged(const SweepResult &r, StepStatistics &stats) const
+  {
+    stats.n_active = r.n_active;
+    if (r.n_active == 0)
+      {
+        stats.mean_residual = stats.max_residual = 0;
+        return r.sum_dr2 == 0;
+      }
+    const double mean_r = r.sum_abs_rn / r.n_active;
+    if (!(mean_r > 0))
+      {
+        stats.mean_residual = stats.max_residual = 0;
+        return r.sum_dr2 == 0;
+      }
+    stats.mean_residual = std::sqrt(r.sum_dr2 / r.n_active) / mean_r;
+    stats.max_residual  = std::sqrt(r.max_dr2) / mean_r;
+    return stats.mean_residual < settings_.tolerance &&
+           stats.max_residual <
+             settings_.max_to_mean_ratio * settings_.tolerance;
+  }
+
+  template <bool adhesion>
+  void
+  ContactDynamics::solve_contact_problem()
+  {
+    StepStatistics stats;
+    stats.n_contacts         = n_contacts();
+    stats.rebuilt_neighbours = last_step_.rebuilt_neighbours;
+    stats.converged          = false;
+    for (unsigned int s = 0; s < settings_.max_sweeps; ++s)
+      {
+        const bool forward = !settings_.alternate_directions || s % 2 == 0;
+        stats.sweeps       = s + 1;
+        if (converged(sweep<adhesion>(forward), stats))
+          {
+            stats.converged = true;
+            break;
+          }
+      }
+    last_step_ = stats;
+    ++summary_.steps;
+    summary_.total_sweeps += stats.sweeps;
+    summary_.max_sweeps_in_a_step =
+      std::max(summary_.max_sweeps_in_a_step, stats.sweeps);
+    if (!stats.converged)
+      {
+        ++summary_.steps_not_converged;
+        summary_.worst_mean_residual =
+          std::max(summary_.worst_mean_residual, stats.mean_residual);
+        summary_.worst_max_residual =
+          std::max(summary_.worst_max_residual, stats.max_residual);
+      }
+  }
+
+  void
+  ContactDynamics::store_impulses()
+  {
+    for (std::size_t k = 0; k < n_contacts(); ++k)
+      {
+        pair_.r_n[contact_.pair[k]] = contact_.r_n[k];
+        pair_.r_t[contact_.pair[k]] = contact_.r_t[k];
+      }
+  }
+
+  void
+  ContactDynamics::finish_positions()
+  {
+    const double h = settings_.time_step * theta;
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      {
+        body_.x[b]     = wrap_x(body_.x_mid[b] + h * body_.vx[b]);
+        body_.y[b]     = body_.y_mid[b] + h * body_.vy[b];
+        body_.angle[b] = body_.angle_mid[b] + h * body_.omega[b];
+      }
+    time_ += settings_.time_step;
+  }
+
+  void
+  ContactDynamics::prepare_contact_problem()
+  {
+    predict_midpoint();
+    last_step_.rebuilt_neighbours = neighbour_list_is_stale();
+    if (last_step_.rebuilt_neighbours)
+      {
+        rebuild_neighbour_list();
+        ++summary_.neighbour_rebuilds;
+      }
+    if (gravity_on_)
+      compute_free_velocity<true>();
+    else
+      compute_free_velocity<false>();
+    if (adhesion_on_)
+      build_contacts<true>();
+    else
+      build_contacts<false>();
+    for (std::size_t k = 0; k < n_contacts(); ++k)
+      if (contact_.r_n[k] != 0 || contact_.r_t[k] != 0)
+        apply_impulse(k, contact_.r_n[k], contact_.r_t[k]);
+  }
+
+  double
+  ContactDynamics::sweep_once()
+  {
+    StepStatistics stats;
+    const auto     r = adhesion_on_ ? sweep<true>(true) : sweep<false>(true);
+    converged(r, stats);
+    return stats.mean_residual;
+  }
+
+  void
+  ContactDynamics::step()
+  {
+    prepare_contact_problem();
+    if (adhesion_on_)
+      solve_contact_problem<true>();
+    else
+      solve_contact_problem<false>();
+    store_impulses();
+    finish_positions();
+  }
+
+  // -------------------------------------------------------------- output
+
+  Snapshot
+  ContactDynamics::snapshot() const
+  {
+    Snapshot s;
+    s.time              = time_;
+    s.cell_width        = settings_.periodic_width;
+    const std::size_t n = n_disks();
+    s.position.resize(n);
+    s.velocity.resize(n);
+    s.radius = disk_.radius;
+    s.omega.resize(n);
+    s.is_wall.resize(n);
+    for (std::size_t d = 0; d < n; ++d)
+      {
+        const auto b  = disk_.body[d];
+        double     ox = 0, oy = 0;
+        if (body_.is_cluster[b])
+          {
+            const double c  = std::cos(body_.angle[b]),
+                         sn = std::sin(body_.angle[b]);
+            ox              = c * disk_.offset_x[d] - sn * disk_.offset_y[d];
+            oy              = sn * disk_.offset_x[d] + c * disk_.offset_y[d];
+          }
+        s.position[d] = {wrap_x(body_.x[b] + ox), body_.y[b] + oy};
+        s.velocity[d] = {body_.vx[b] - body_.omega[b] * oy,
+                         body_.vy[b] + body_.omega[b] * ox};
+        s.omega[d]    = body_.omega[b];
+        s.is_wall[d]  = body_.is_cluster[b];
+      }
+    const double h = settings_.time_step;
+    s.contacts.reserve(n_contacts());
+    for (std::size_t k = 0; k < n_contacts(); ++k)
+      {
+        ContactRecord c;
+        c.i      = pair_.i[contact_.pair[k]];
+        c.j      = pair_.j[contact_.pair[k]];
+        c.normal = {contact_.nx[k], contact_.ny[k]};
+        const double dist =
+          contact_.gap[k] + disk_.radius[c.i] + disk_.radius[c.j];
+        c.branch = dist * c.normal;
+        c.f_n    = contact_.r_n[k] / h;
+        c.f_t    = contact_.r_t[k] / h;
+        c.gap    = contact_.gap[k];
+        s.contacts.push_back(c);
+      }
+    return s;
+  }
+
+  double
+  ContactDynamics::kinetic_energy() const
+  {
+    double e = 0;
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      {
+        if (body_.inv_mass_x[b] > 0)
+          e += body_.mass[b] * body_.vx[b] * body_.vx[b];
+        if (body_.inv_mass_y[b] > 0)
+          e += body_.mass[b] * body_.vy[b] * body_.vy[b];
+        if (body_.inv_inertia[b] > 0)
+          e += body_.inertia[b] * body_.omega[b] * body_.omega[b];
+      }
+    return 0.5 * e;
+  }
+
+  double
+  ContactDynamics::max_overlap() const
+  {
+    double overlap = 0;
+    for (const double g : contact_.gap)
+      overlap = std::max(overlap, -g);
+    return overlap;
+  }
+
+  MemoryUse
+  ContactDynamics::memory_use() const
+  {
+    auto      &self  = const_cast<ContactDynamics &>(*this);
+    const auto bytes = [](auto &arrays) {
+      double total = 0;
+      arrays.for_each([&](auto &v) { total += sizeof(v[0]); });
+      return total;
+    };
+    MemoryUse m;
+    m.bytes_per_body    = bytes(self.body_);
+    m.bytes_per_disk    = bytes(self.disk_);
+    m.bytes_per_pair    = bytes(self.pair_);
+    m.bytes_per_contact = bytes(self.contact_);
+    return m;
+  }
+
+  // ---------------------------------------------------------- checkpoint
+
+  void
+  ContactDynamics::save_state(std::ostream &out) const
+  {
+    auto &self = const_cast<ContactDynamics &>(*this);
+    binary::write_tag(out, "cohflow::dem::ContactDynamics v1");
+    binary::write(out, settings_);
+    binary::write(out, adhesion_on_);
+    binary::write(out, chi_);
+    binary::write(out, adhesion_gap_tolerance_);
+    binary::write(out, gravity_on_);
+    binary::write(out, gravity_.x());
+    binary::write(out, gravity_.y());
+    binary::write(out, time_);
+    binary::write(out, pairs_valid_);
+    binary::write(out, last_step_);
+    binary::write(out, summary_);
+    const auto put = [&](auto &v) { binary::write(out, v); };
+    self.body_.for_each(put);
+    self.disk_.for_each(put);
+    self.pair_.for_each(put);
+    self.contact_.for_each(put);
+    binary::write_tag(out, "end ContactDynamics");
+  }
+
+  void
+  ContactDynamics::load_state(std::istream &in)
+  {
+    binary::expect_tag(in, "cohflow::dem::ContactDynamics v1");
+    binary::read(in, settings_);
+    binary::read(in, adhesion_on_);
+    binary::read(in, chi_);
+    binary::read(in, adhesion_gap_tolerance_);
+    binary::read(in, gravity_on_);
+    double gx = 0, gy = 0;
+    binary::read(in, gx);
+    binary::read(in, gy);
+    gravity_ = {gx, gy};
+    binary::read(in, time_);
+    binary::read(in, pairs_valid_);
+    binary::read(in, last_step_);
+    binary::read(in, summary_);
+    const auto get = [&](auto &v) { binary::read(in, v); };
+    body_.for_each(get);
+    disk_.for_each(get);
+    pair_.for_each(get);
+    contact_.for_each(get);
+    binary::expect_tag(in, "end ContactDynamics");
+  }
+} // namespace cohflow::dem

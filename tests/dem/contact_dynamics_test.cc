@@ -1,0 +1,256 @@
+#include <dem/contact_dynamics.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace cohflow::dem;
+
+namespace
+{
+  constexpr double pi = 3.14159265358979323846;
+
+  SolverSettings
+  tight_settings(double h = 1e-3)
+  {
+    SolverSettings s;
+    s.time_step  = h;
+    s.tolerance  = 1e-12;
+    s.max_sweeps = 20000;
+    return s;
+  }
+
+  /// A fixed row of touching disks of radius 0.5 centred on y = @p y, as
+  /// one cluster spanning the periodic width @p width.
+  std::size_t
+  add_fixed_row(ContactDynamics &engine, double width, double y)
+  {
+    std::vector<Eigen::Vector2d> offsets;
+    std::vector<double>          radii;
+    const int                    n = static_cast<int>(std::round(width));
+    for (int k = 0; k < n; ++k)
+      {
+        offsets.emplace_back(k + 0.5 - 0.5 * width, 0.0);
+        radii.push_back(0.5);
+      }
+    const auto wall =
+      engine.add_cluster({0.5 * width, y}, offsets, radii, 1.0, 1.0);
+    for (const Dof dof : {Dof::x, Dof::y, Dof::rotation})
+      engine.impose_velocity(wall, dof, 0.0);
+    return wall;
+  }
+
+  /// Disk resting on top of a fixed huge disk (a flat rough incline to
+  /// 1e-6 over the distances travelled here), gravity tilted by @p angle.
+  struct Incline
+  {
+    ContactDynamics engine{tight_settings()};
+    std::size_t     disk = 0;
+
+    Incline(double angle, bool lock_rotation)
+    {
+      const double big = 1e5;
+      disk             = engine.add_disk({0.0, 0.5}, 0.5, 1.0);
+      add_cluster_base(big);
+      if (lock_rotation)
+        engine.impose_velocity(disk, Dof::rotation, 0.0);
+      engine.enable_gravity({std::sin(angle), -std::cos(angle)});
+    }
+
+    void
+    add_cluster_base(double big)
+    {
+      const auto base =
+        engine.add_cluster({0.0, -big}, {{0.0, 0.0}}, {big}, 1.0, 1.0);
+      for (const Dof dof : {Dof::x, Dof::y, Dof::rotation})
+        engine.impose_velocity(base, dof, 0.0);
+    }
+
+    void
+    run(int steps)
+    {
+      for (int s = 0; s < steps; ++s)
+        engine.step();
+    }
+  };
+} // namespace
+
+TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
+{
+  // f_c = 2 pi chi sqrt(R R) = pi chi = 1 for chi = 1/pi.
+  for (const double pull : {0.9, 1.1})
+    {
+      ContactDynamics engine(tight_settings());
+      engine.enable_adhesion(1 / pi, 1e-9);
+      const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+      const auto b = engine.add_disk({1.0, 0.0}, 0.5, 1.0);
+      engine.set_external_force(a, {-pull, 0}, 0);
+      engine.set_external_force(b, {pull, 0}, 0);
+      engine.step();
+      const double m = engine.mass(a), h = 1e-3;
+      const double separation_rate =
+        engine.velocity(b).x() - engine.velocity(a).x();
+      if (pull < 1)
+        {
+          EXPECT_EQ(separation_rate, 0.0);
+          for (int s = 0; s < 200; ++s)
+            engine.step();
+          EXPECT_EQ(engine.position(b).x() - engine.position(a).x(), 1.0);
+          EXPECT_NEAR(engine.snapshot().contacts.at(0).f_n, -pull, 1e-12);
+        }
+      else
+        {
+          // First step: the bond gives at most f_c; relative velocity
+          // 2 h (F - f_c) / m (a few ulps).
+          EXPECT_NEAR(separation_rate, 2 * h * (pull - 1) / m, 1e-15);
+          for (int s = 0; s < 200; ++s)
+            engine.step();
+          // Once open the pair feels nothing: the relative velocity after
+          // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2 moves the
+          // gap by h (u_{k-1} + u_k) / 2 per step.
+          double expected = 0, u_previous = 0;
+          for (int k = 1; k <= 201; ++k)
+            {
+              const double u_k = 2 * h * (k * pull - 1) / m;
+              expected += 0.5 * h * (u_previous + u_k);
+              u_previous = u_k;
+            }
+          const double gap =
+            engine.position(b).x() - engine.position(a).x() - 1;
+          EXPECT_NEAR(gap, expected, 1e-9 * expected);
+        }
+    }
+}
+
+TEST(ContactDynamics, LockedDiskSticksOnAnInclineBelowTheFrictionAngle)
+{
+  Incline incline(std::atan(0.3), true); // tan(theta) = 0.3 < mu_s = 0.4
+  incline.run(300);
+  // Exact zero is expected from the closed form; 1e-12 allows rounding.
+  EXPECT_LT(incline.engine.velocity(incline.disk).norm(), 1e-12);
+  EXPECT_NEAR(incline.engine.position(incline.disk).y(), 0.5, 1e-12);
+}
+
+TEST(ContactDynamics, LockedDiskSlidesWithTheCoulombAcceleration)
+{
+  const double theta = std::atan(0.7);
+  Incline      incline(theta, true);
+  incline.run(300);
+  const double a = std::sin(theta) - 0.4 * std::cos(theta);
+  const double t = incline.engine.time();
+  // The base's curvature tilts the normal by x/R ~ 1e-7 over this run.
+  EXPECT_NEAR(incline.engine.velocity(incline.disk).x(), a * t, 1e-6 * a * t);
+  EXPECT_NEAR(incline.engine.velocity(incline.disk).y(), 0.0, 1e-7);
+}
+
+TEST(ContactDynamics, FreeDiskRollsWithoutSlipBelowThreeMu)
+{
+  // Solid disk: a = (2/3) g sin(theta) while tan(theta) < 3 mu_s.
+  const double theta = std::atan(0.7);
+  Incline      incline(theta, false);
+  incline.run(300);
+  const double t = incline.engine.time();
+  const double v = incline.engine.velocity(incline.disk).x();
+  EXPECT_NEAR(v, 2.0 / 3.0 * std::sin(theta) * t, 1e-6 * v);
+  // Rolling: the contact point is at rest, omega R = -v.
+  EXPECT_NEAR(incline.engine.angular_velocity(incline.disk) * 0.5, -v, 1e-9);
+}
+
+TEST(ContactDynamics, ObliqueCollisionConservesMomentumAndDoesNotRebound)
+{
+  ContactDynamics engine(tight_settings(1e-3));
+  const auto      a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+  const auto      b = engine.add_disk({1.3, 0.4}, 0.3, 2.0);
+  engine.set_velocity(a, {1.0, 0.2}, 3.0);
+  engine.set_velocity(b, {-2.0, -0.5}, -1.0);
+  const auto momentum = [&] {
+    return Eigen::Vector2d(engine.mass(a) * engine.velocity(a) +
+                           engine.mass(b) * engine.velocity(b));
+  };
+  const Eigen::Vector2d p0      = momentum();
+  bool                  touched = false;
+  for (int s = 0; s < 1000; ++s)
+    {
+      engine.step();
+      // Roundoff of a few impulse updates on O(1) momenta.
+      EXPECT_NEAR((momentum() - p0).norm(), 0.0, 1e-13);
+      const auto snap = engine.snapshot();
+      for (const auto &c : snap.contacts)
+        if (c.f_n > 0)
+          {
+            touched = true;
+            // Zero restitution with gap anticipation: a compressive impulse
+            // leaves exactly the approach speed that closes the mid-step
+            // gap by the end of the step, g / (h/2), and no rebound
+            // (NLGS converged to 1e-12, velocities O(1)).
+            const Eigen::Vector2d dv = snap.velocity[c.j] - snap.velocity[c.i];
+            const double approach    = std::max(0.0, c.gap) / (0.5 * 1e-3);
+            EXPECT_NEAR(dv.dot(c.normal), -approach, 1e-9);
+          }
+    }
+  EXPECT_TRUE(touched);
+}
+
+TEST(ContactDynamics, KineticEnergyNeverIncreasesWithoutRestitution)
+{
+  SolverSettings settings = tight_settings(2e-3);
+  settings.periodic_width = 8.0;
+  settings.tolerance      = 1e-10;
+  ContactDynamics engine(settings);
+  std::mt19937_64 rng(5);
+  const auto      uniform = [&] { return (rng() >> 11) * 0x1.0p-53; };
+  // A loose gas of 40 disks between two fixed rough walls.
+  std::vector<Eigen::Vector2d> placed;
+  std::vector<double>          radii;
+  while (placed.size() < 40)
+    {
+      const Eigen::Vector2d x(8.0 * uniform(), 1.2 + 5.6 * uniform());
+      const double          r  = 0.15 + 0.3 * uniform();
+      bool                  ok = true;
+      for (std::size_t k = 0; k < placed.size(); ++k)
+        {
+          Eigen::Vector2d d = x - placed[k];
+          d.x() -= 8.0 * std::round(d.x() / 8.0);
+          ok = ok && d.norm() > r + radii[k];
+        }
+      if (!ok)
+        continue;
+      const auto disk = engine.add_disk(x, r, 1.0);
+      engine.set_velocity(disk, {4 * uniform() - 2, 4 * uniform() - 2}, 0.0);
+      placed.push_back(x);
+      radii.push_back(r);
+    }
+  add_fixed_row(engine, 8.0, 0.0);
+  add_fixed_row(engine, 8.0, 8.0);
+
+  const double initial_energy = engine.kinetic_energy();
+  double       energy         = initial_energy;
+  std::size_t  contacts_seen  = 0;
+  for (int s = 0; s < 1500; ++s)
+    {
+      engine.step();
+      const double next = engine.kinetic_energy();
+      // Converged NLGS: dE = r.u+ - r.W.r/2 <= 0; allow roundoff only.
+      EXPECT_LE(next, energy * (1 + 1e-12)) << "step " << s;
+      energy = next;
+      contacts_seen += engine.last_step().n_active;
+      EXPECT_TRUE(engine.last_step().converged);
+    }
+  EXPECT_GT(contacts_seen, 100u);          // collisions did happen
+  EXPECT_LT(energy, 0.9 * initial_energy); // and dissipated
+}
+
+TEST(ContactDynamics, ActiveEffectsListWhatIsOn)
+{
+  ContactDynamics engine(tight_settings());
+  engine.add_disk({0, 0}, 0.5, 1.0);
+  const auto plain = engine.active_effects();
+  EXPECT_EQ(plain.size(), 2u); // contact law and bodies only
+  engine.enable_adhesion(0.1, 1e-6);
+  engine.enable_gravity({0, -1});
+  const auto effects = engine.active_effects();
+  ASSERT_EQ(effects.size(), 4u);
+  EXPECT_NE(effects[1].find("adhesion"), std::string::npos);
+  EXPECT_NE(effects[2].find("gravity"), std::string::npos);
+}
