@@ -232,6 +232,12 @@ namespace cohflow::dem
     }
     MemoryUse
     memory_use() const;
+    /// Starts a new accumulation (e.g. between compaction and shear).
+    void
+    reset_summary()
+    {
+      summary_ = SolverSummary();
+    }
 
     // --- pieces of a step, public for the benchmarks ------------------
     /// Prediction, detection, contact frames, warm start: everything up

@@ -1,0 +1,480 @@
+#include <dem/binary_io.h>
+#include <dem/shear_cell.h>
+#include <dem/size_distribution.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+namespace cohflow::dem
+{
+  namespace
+  {
+    constexpr double pi = 3.14159265358979323846;
+    /// Wall disks have the mean diameter; the walls' roughness is on that
+    /// scale.
+    constexpr double wall_radius = 0.5;
+    /// Packing fraction assumed to size the periodic width.
+    constexpr double dense_packing_fraction = 0.8;
+
+    void
+    require(bool ok, const char *field, const std::string &what)
+    {
+      if (!ok)
+        throw std::invalid_argument(std::string("ShearCellParameters.") +
+                                    field + ": " + what);
+    }
+
+    double
+    uniform(std::mt19937_64 &rng)
+    {
+      return (rng() >> 11) * 0x1.0p-53;
+    }
+
+    SizeDistribution
+    unit_mean_distribution(double size_ratio)
+    {
+      const SizeDistribution shape{1.0, size_ratio};
+      const double           scale = 1 / shape.mean_diameter();
+      return {scale, size_ratio * scale};
+    }
+
+    struct PlacedDisk
+    {
+      double x, y, r;
+    };
+
+    /// Random sequential addition of disks (largest first) into
+    /// [0, width) x [y0, y0 + height), periodic in x; the box grows by one
+    /// d_max whenever a disk finds no place in many trials.
+    class RandomPlacement
+    {
+    public:
+      RandomPlacement(double width, double y0, double height, double d_max)
+        : width_(width)
+        , y0_(y0)
+        , height_(height)
+        , cell_(d_max)
+        , nx_(std::max(1, int(width / d_max)))
+      {}
+
+      PlacedDisk
+      place(double r, std::mt19937_64 &rng)
+      {
+        constexpr int trials_before_growing = 5000;
+        for (;;)
+          {
+            for (int t = 0; t < trials_before_growing; ++t)
+              {
+                const PlacedDisk d{width_ * uniform(rng),
+                                   y0_ + r + (height_ - 2 * r) * uniform(rng),
+                                   r};
+                if (fits(d))
+                  {
+                    insert(d);
+                    return d;
+                  }
+              }
+            height_ += cell_;
+          }
+      }
+
+    private:
+      int
+      column(double x) const
+      {
+        return std::min(nx_ - 1, int(x / width_ * nx_));
+      }
+      int
+      row(double y) const
+      {
+        return int((y - y0_) / cell_);
+      }
+
+      bool
+      fits(const PlacedDisk &d) const
+      {
+        const int c = column(d.x), r = row(d.y);
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc)
+            {
+              const int rr = r + dr;
+              if (rr < 0 || rr >= int(cells_.size()) / nx_)
+                continue;
+              const int cc = (c + dc + nx_) % nx_;
+              for (const auto &o : cells_[rr * nx_ + cc])
+                {
+                  double dx       = std::abs(d.x - o.x);
+                  dx              = std::min(dx, width_ - dx);
+                  const double dy = d.y - o.y;
+                  if (dx * dx + dy * dy < (d.r + o.r) * (d.r + o.r))
+                    return false;
+                }
+            }
+        return true;
+      }
+
+      void
+      insert(const PlacedDisk &d)
+      {
+        const std::size_t needed = std::size_t(row(d.y) + 2) * nx_;
+        if (cells_.size() < needed)
+          cells_.resize(needed);
+        cells_[row(d.y) * nx_ + column(d.x)].push_back(d);
+      }
+
+      double                               width_, y0_, height_, cell_;
+      int                                  nx_;
+      std::vector<std::vector<PlacedDisk>> cells_;
+    };
+
+    SolverSettings
+    shear_settings(const ShearCellParameters &p, double width)
+    {
+      SolverSettings s;
+      s.time_step            = p.time_step;
+      s.friction             = p.friction;
+      s.tolerance            = p.tolerance;
+      s.max_sweeps           = p.max_sweeps;
+      s.alternate_directions = p.alternate_sweep_directions;
+      s.neighbour_margin     = p.neighbour_margin;
+      s.contact_alert        = p.contact_alert;
+      s.periodic_width       = width;
+      return s;
+    }
+  } // namespace
+
+  void
+  ShearCellParameters::validate() const
+  {
+    require(n_particles >= 10, "n_particles", "at least 10 particles");
+    require(size_ratio >= 1, "size_ratio", "d_max / d_min must be >= 1");
+    require(friction >= 0, "friction", "must be >= 0");
+    require(width_over_height > 0, "width_over_height", "must be > 0");
+    require(initial_packing_fraction > 0 && initial_packing_fraction <= 0.6,
+            "initial_packing_fraction",
+            "must be in (0, 0.6] (random addition jams above)");
+    require(inertial_number > 0, "inertial_number", "must be > 0");
+    require(adhesion_index >= 0, "adhesion_index", "must be >= 0");
+    require(top_wall_mass > 0, "top_wall_mass", "must be > 0");
+    require(time_step > 0, "time_step", "must be > 0");
+    require(time_step * inertial_number < 0.01,
+            "time_step",
+            "strain per step time_step * I must be < 0.01");
+    require(tolerance > 0, "tolerance", "must be > 0");
+    require(max_sweeps >= 1, "max_sweeps", "must be >= 1");
+    require(contact_alert >= 0, "contact_alert", "must be >= 0");
+    require(neighbour_margin > contact_alert,
+            "neighbour_margin",
+            "must exceed contact_alert");
+    require(adhesion_gap_tolerance >= 0,
+            "adhesion_gap_tolerance",
+            "must be >= 0");
+    require(compaction_time_step > 0, "compaction_time_step", "must be > 0");
+    require(compaction_tolerance > 0, "compaction_tolerance", "must be > 0");
+    require(compaction_max_sweeps >= 1,
+            "compaction_max_sweeps",
+            "must be >= 1");
+    require(compaction_wall_speed > 0, "compaction_wall_speed", "must be > 0");
+    require(compaction_max_time > 0, "compaction_max_time", "must be > 0");
+    require(shear_strain >= 0, "shear_strain", "must be >= 0");
+    require(record_interval > 0, "record_interval", "must be > 0");
+  }
+
+  ShearCell::ShearCell(const ShearCellParameters &parameters)
+    : parameters_((parameters.validate(), parameters))
+    , engine_(shear_settings(parameters, 0))
+    , rng_(parameters.seed)
+  {}
+
+  // ------------------------------------------------------------- sample
+
+  void
+  ShearCell::generate_sample()
+  {
+    const auto psd       = unit_mean_distribution(parameters_.size_ratio);
+    const auto diameters = psd.sample(parameters_.n_particles, rng_);
+    particle_area_       = 0;
+    for (const double d : diameters)
+      particle_area_ += 0.25 * pi * d * d;
+    width_ = std::sqrt(particle_area_ / dense_packing_fraction *
+                       parameters_.width_over_height);
+
+    const double loose_height =
+      particle_area_ / (parameters_.initial_packing_fraction * width_);
+    RandomPlacement placement(width_, wall_radius, loose_height, psd.d_max);
+    std::vector<PlacedDisk> disks;
+    for (const double d : diameters)
+      disks.push_back(placement.place(0.5 * d, rng_));
+
+    // Number the disks row by row so that contacts between neighbours touch
+    // nearby memory (the sweep's locality).
+    std::sort(disks.begin(), disks.end(), [&](const auto &a, const auto &b) {
+      const int ra = int(a.y / psd.d_max), rb = int(b.y / psd.d_max);
+      return ra != rb ? ra < rb : a.x < b.x;
+    });
+    engine_.settings() = shear_settings(parameters_, width_);
+    double top         = 0;
+    for (const auto &d : disks)
+      {
+        engine_.add_disk({d.x, d.y}, d.r, 1.0);
+        top = std::max(top, d.y + d.r);
+      }
+    add_walls(0.0, top + wall_radius);
+  }
+
+  void
+  ShearCell::add_walls(double bottom_y, double top_y)
+  {
+    const int    n = std::max(3, int(std::ceil(width_ / (2 * wall_radius))));
+    const double spacing = width_ / n; // <= one diameter: no holes
+    std::vector<Eigen::Vector2d> offsets;
+    for (int k = 0; k < n; ++k)
+      offsets.emplace_back((k + 0.5) * spacing - 0.5 * width_, 0.0);
+    const std::vector<double> radii(n, wall_radius);
+    const double              mass    = top_wall_mass();
+    const double              inertia = mass * width_ * width_ / 12;
+
+    bottom_wall_ = engine_.add_cluster(
+      {0.5 * width_, bottom_y}, offsets, radii, mass, inertia);
+    for (const Dof dof : {Dof::x, Dof::y, Dof::rotation})
+      engine_.impose_velocity(bottom_wall_, dof, 0.0);
+
+    top_wall_ =
+      engine_.add_cluster({0.5 * width_, top_y}, offsets, radii, mass, inertia);
+    engine_.impose_velocity(top_wall_, Dof::x, 0.0);
+    engine_.impose_velocity(top_wall_, Dof::rotation, 0.0);
+    engine_.set_external_force(top_wall_, {0.0, -width_}, 0.0); // sigma_n L
+  }
+
+  double
+  ShearCell::top_wall_mass() const
+  {
+    return parameters_.top_wall_mass * width_; // rho L d with rho = d = 1
+  }
+
+  // ---------------------------------------------------------- compaction
+
+  void
+  ShearCell::compact(const Observer &progress)
+  {
+    auto &s      = engine_.settings();
+    s.time_step  = parameters_.compaction_time_step;
+    s.tolerance  = parameters_.compaction_tolerance;
+    s.max_sweeps = parameters_.compaction_max_sweeps;
+    double calm = 0, next_report = 1;
+    while (engine_.time() < parameters_.compaction_max_time)
+      {
+        engine_.step();
+        const bool wall_calm = std::abs(engine_.velocity(top_wall_).y()) <
+                               parameters_.compaction_wall_speed;
+        calm = wall_calm ? calm + s.time_step : 0;
+        if (calm >= 1.0)
+          break;
+        if (progress && engine_.time() >= next_report)
+          {
+            progress(*this);
+            next_report += 1;
+          }
+      }
+    compaction_time_    = engine_.time();
+    compaction_summary_ = engine_.summary();
+    engine_.reset_summary();
+  }
+
+  void
+  ShearCell::start_shear()
+  {
+    engine_.settings() = shear_settings(parameters_, width_);
+    if (parameters_.adhesion_index > 0 ||
+        parameters_.cohesive_path_without_adhesion)
+      engine_.enable_adhesion(chi(), parameters_.adhesion_gap_tolerance);
+
+    const double h = height(), y0 = bottom_surface();
+    wall_velocity_ = parameters_.inertial_number * h;
+    engine_.impose_velocity(top_wall_, Dof::x, wall_velocity_);
+    // Linear profile (and the matching mean-flow spin -gammadot/2), so that
+    // momentum need not diffuse across the cell from rest.
+    const double shear_rate = wall_velocity_ / h;
+    for (std::size_t b = 0; b < parameters_.n_particles; ++b)
+      {
+        const double y = engine_.position(b).y();
+        const double s = std::clamp((y - y0) / h, 0.0, 1.0);
+        engine_.set_velocity(b,
+                             {wall_velocity_ * s, engine_.velocity(b).y()},
+                             -0.5 * shear_rate);
+      }
+    strain_    = 0;
+    n_records_ = 0;
+  }
+
+  void
+  ShearCell::prepare(const Observer &progress)
+  {
+    if (prepared_)
+      throw std::logic_error("ShearCell::prepare called twice");
+    generate_sample();
+    compact(progress);
+    start_shear();
+    prepared_ = true;
+  }
+
+  // ---------------------------------------------------------------- shear
+
+  void
+  ShearCell::advance()
+  {
+    if (!prepared_)
+      throw std::logic_error("ShearCell: prepare() or load_state() first");
+    engine_.step();
+    strain_ += wall_velocity_ * engine_.settings().time_step / height();
+  }
+
+  void
+  ShearCell::run_until(double strain, const Observer &on_record)
+  {
+    const double interval = parameters_.record_interval;
+    while (strain_ < strain)
+      {
+        advance();
+        if (strain_ >= (n_records_ + 1) * interval)
+          {
+            ++n_records_;
+            if (on_record)
+              on_record(*this);
+          }
+      }
+  }
+
+  // --------------------------------------------------------------- state
+
+  double
+  ShearCell::bottom_surface() const
+  {
+    return engine_.position(bottom_wall_).y() + wall_radius;
+  }
+
+  double
+  ShearCell::top_surface() const
+  {
+    return engine_.position(top_wall_).y() - wall_radius;
+  }
+
+  double
+  ShearCell::height() const
+  {
+    return top_surface() - bottom_surface();
+  }
+
+  double
+  ShearCell::bulk_packing_fraction() const
+  {
+    return particle_area_ / (width_ * height());
+  }
+
+  double
+  ShearCell::d_min() const
+  {
+    return unit_mean_distribution(parameters_.size_ratio).d_min;
+  }
+
+  std::vector<std::string>
+  ShearCell::active_effects() const
+  {
+    auto               effects = engine_.active_effects();
+    std::ostringstream s;
+    s << "bottom wall: rough (" << 2 * wall_radius
+      << "-diameter glued disks), fixed";
+    effects.push_back(s.str());
+    s.str("");
+    s << "top wall: rough, y force-driven under sigma_n L = " << width_
+      << ", mass " << top_wall_mass() << " (" << parameters_.top_wall_mass
+      << " rho L d), x velocity imposed " << wall_velocity_
+      << ", rotation fixed";
+    effects.push_back(s.str());
+    effects.push_back("gravity: off");
+    return effects;
+  }
+
+  // ----------------------------------------------------------- checkpoint
+
+  namespace
+  {
+    const char *const checkpoint_tag = "cohflow::dem::ShearCell v1";
+
+    /// The fields a resumed run must share with the one that wrote the
+    /// checkpoint.
+    void
+    check_same_physics(const ShearCellParameters &now,
+                       const ShearCellParameters &saved)
+    {
+      const auto same = [](const char *field, double a, double b) {
+        if (a != b)
+          throw std::runtime_error(
+            std::string("checkpoint was written with a different ") + field);
+      };
+      same("n_particles", now.n_particles, saved.n_particles);
+      same("size_ratio", now.size_ratio, saved.size_ratio);
+      same("friction", now.friction, saved.friction);
+      same("seed", double(now.seed), double(saved.seed));
+      same("inertial_number", now.inertial_number, saved.inertial_number);
+      same("adhesion_index", now.adhesion_index, saved.adhesion_index);
+      same("top_wall_mass", now.top_wall_mass, saved.top_wall_mass);
+      same("time_step", now.time_step, saved.time_step);
+      same("tolerance", now.tolerance, saved.tolerance);
+      same("width_over_height", now.width_over_height, saved.width_over_height);
+    }
+  } // namespace
+
+  void
+  ShearCell::save_state(std::ostream &out) const
+  {
+    if (!prepared_)
+      throw std::logic_error("ShearCell::save_state before prepare()");
+    binary::write_tag(out, checkpoint_tag);
+    binary::write(out, parameters_);
+    std::ostringstream rng_text;
+    rng_text << rng_;
+    binary::write(out, rng_text.str());
+    for (const double v :
+         {width_, particle_area_, wall_velocity_, strain_, compaction_time_})
+      binary::write(out, v);
+    binary::write(out, bottom_wall_);
+    binary::write(out, top_wall_);
+    binary::write(out, n_records_);
+    binary::write(out, compaction_summary_);
+    engine_.save_state(out);
+    binary::write_tag(out, "end ShearCell");
+    if (!out)
+      throw std::runtime_error("checkpoint: write failed");
+  }
+
+  void
+  ShearCell::load_state(std::istream &in)
+  {
+    binary::expect_tag(in, checkpoint_tag);
+    ShearCellParameters saved;
+    binary::read(in, saved);
+    check_same_physics(parameters_, saved);
+    std::string rng_text;
+    binary::read(in, rng_text);
+    std::istringstream(rng_text) >> rng_;
+    for (double *v : {&width_,
+                      &particle_area_,
+                      &wall_velocity_,
+                      &strain_,
+                      &compaction_time_})
+      binary::read(in, *v);
+    binary::read(in, bottom_wall_);
+    binary::read(in, top_wall_);
+    binary::read(in, n_records_);
+    binary::read(in, compaction_summary_);
+    engine_.load_state(in);
+    binary::expect_tag(in, "end ShearCell");
+    // The saved run's numerics stay; the budget may be raised on resume.
+    engine_.settings().max_sweeps = parameters_.max_sweeps;
+    prepared_                     = true;
+  }
+} // namespace cohflow::dem
