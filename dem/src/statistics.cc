@@ -93,9 +93,11 @@ namespace cohflow::dem
                                          0.0;
         blocks                       = pair_averages(blocks);
       }
-    if (!(s[0] > 0))
+    // Constant up to round-off: nothing to correlate.
+    if (!(s[0] > 1e-24 * mu * mu))
       {
-        result.converged = true;
+        result.converged      = true;
+        result.standard_error = std::sqrt(s[0] / result.n_used);
         return result;
       }
     const auto n_at = [&](unsigned int j) {
