@@ -391,6 +391,19 @@ namespace cohflow::dem
       }
   }
 
+  double
+  ContactDynamics::closing_speed(std::size_t a,
+                                 std::size_t b,
+                                 double      dx,
+                                 double      dy,
+                                 double      dist) const
+  {
+    const double w =
+      -((body_.vx[b] - body_.vx[a]) * dx + (body_.vy[b] - body_.vy[a]) * dy) /
+      dist;
+    return std::max(0.0, w);
+  }
+
   template <bool adhesion>
   void
   ContactDynamics::build_contacts()
@@ -407,12 +420,14 @@ namespace cohflow::dem
         const double dist = std::sqrt(dx * dx + dy * dy);
         const double ri = disk_.radius[i], rj = disk_.radius[j];
         const double gap = dist - ri - rj;
-        if (gap >= settings_.contact_alert)
+        const auto   a = disk_.body[i], b = disk_.body[j];
+        if (gap >= settings_.contact_alert &&
+            gap >=
+              settings_.contact_alert + h * closing_speed(a, b, dx, dy, dist))
           {
             pair_.r_n[p] = pair_.r_t[p] = 0; // no stale warm start later
             continue;
           }
-        const auto   a = disk_.body[i], b = disk_.body[j];
         const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
 
         // Lever arms from each body's centre to the contact point; exact

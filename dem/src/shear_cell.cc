@@ -178,6 +178,9 @@ namespace cohflow::dem
             "compaction_max_sweeps",
             "must be >= 1");
     require(compaction_wall_speed > 0, "compaction_wall_speed", "must be > 0");
+    require(compaction_max_wall_speed > compaction_wall_speed,
+            "compaction_max_wall_speed",
+            "must exceed compaction_wall_speed");
     require(compaction_max_time > 0, "compaction_max_time", "must be > 0");
     require(shear_strain >= 0, "shear_strain", "must be >= 0");
     require(record_interval > 0, "record_interval", "must be > 0");
@@ -258,6 +261,15 @@ namespace cohflow::dem
   // ---------------------------------------------------------- compaction
 
   void
+  ShearCell::cap_top_wall_speed()
+  {
+    const Eigen::Vector2d v   = engine_.velocity(top_wall_);
+    const double          cap = parameters_.compaction_max_wall_speed;
+    if (v.y() < -cap)
+      engine_.set_velocity(top_wall_, {v.x(), -cap}, 0.0);
+  }
+
+  void
   ShearCell::compact(const Observer &progress)
   {
     auto &s      = engine_.settings();
@@ -268,6 +280,7 @@ namespace cohflow::dem
     while (engine_.time() < parameters_.compaction_max_time)
       {
         engine_.step();
+        cap_top_wall_speed();
         const bool wall_calm = std::abs(engine_.velocity(top_wall_).y()) <
                                parameters_.compaction_wall_speed;
         calm = wall_calm ? calm + s.time_step : 0;

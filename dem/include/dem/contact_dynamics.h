@@ -48,8 +48,11 @@ namespace cohflow::dem
     /// Verlet margin: pairs closer than this (gap) are kept; the list is
     /// rebuilt when a disk has moved more than half of it.
     double neighbour_margin = 0.2;
-    /// Pairs with a gap below this at the mid-step enter the contact
-    /// problem (gap anticipation decides whether they carry an impulse).
+    /// Pairs with a mid-step gap below this, or below this plus the
+    /// distance they close in one step at their free approach speed, enter
+    /// the contact problem (gap anticipation then decides whether they
+    /// carry an impulse). The Verlet margin must exceed the largest
+    /// distance a pair closes in one step.
     double contact_alert = 0.05;
     /// > 0: periodic in x with this length.
     double periodic_width = 0;
@@ -167,6 +170,12 @@ namespace cohflow::dem
     n_contacts() const
     {
       return contact_.a.size();
+    }
+    /// Verlet pairs (candidates within the neighbour margin).
+    std::size_t
+    n_pairs() const
+    {
+      return pair_.i.size();
     }
     Eigen::Vector2d
     position(std::size_t body) const
@@ -339,6 +348,14 @@ namespace cohflow::dem
     template <bool gravity>
     void
     compute_free_velocity();
+    /// Approach speed of two bodies' centres along their disks' branch
+    /// (translation only: a disk's spin does not move its surface).
+    double
+    closing_speed(std::size_t a,
+                  std::size_t b,
+                  double      dx,
+                  double      dy,
+                  double      dist) const;
     template <bool adhesion>
     void
     build_contacts();

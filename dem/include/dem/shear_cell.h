@@ -62,9 +62,13 @@ namespace cohflow::dem
     double adhesion_gap_tolerance = 1e-4;
 
     // --- compaction under sigma_n (no shear)
-    double       compaction_time_step  = 2e-3;
+    double       compaction_time_step  = 1e-2;
     double       compaction_tolerance  = 1e-3;
     unsigned int compaction_max_sweeps = 500;
+    /// The top wall's fall through the loose sample is capped at this
+    /// speed (a preparation device, not dynamics): it keeps the distance a
+    /// pair closes per step below the contact alert and Verlet margin.
+    double compaction_max_wall_speed = 2.0;
     /// Stops when the top wall has moved slower than this for one t0 ...
     double compaction_wall_speed = 1e-3;
     /// ... or after this time.
@@ -248,6 +252,8 @@ namespace cohflow::dem
     generate_sample();
     void
     add_walls(double bottom_y, double top_y);
+    void
+    cap_top_wall_speed();
     void
     compact(const Observer &progress);
     void
