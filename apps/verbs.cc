@@ -6,6 +6,10 @@ namespace cohflow::apps
   make_verbs()
   {
     std::vector<std::unique_ptr<Verb>> verbs;
+    std::unique_ptr<Verb>              make_flow_verb(); // verb_flow.cc
+    verbs.push_back(make_flow_verb());
+    std::unique_ptr<Verb> make_shear_verb(); // verb_shear.cc
+    verbs.push_back(make_shear_verb());
     return verbs;
   }
 } // namespace cohflow::apps

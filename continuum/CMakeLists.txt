@@ -1,10 +1,6 @@
 # deal.II finite-element solvers. The only library that includes deal.II.
+# Few, purposeful translation units: each deal.II one costs ~25 s and 1.3 GB.
 file(GLOB COHFLOW_CONTINUUM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-if(NOT COHFLOW_CONTINUUM_SOURCES)
-  add_library(cohflow_continuum INTERFACE)
-  target_link_libraries(cohflow_continuum INTERFACE cohflow_coupling)
-  return()
-endif()
 add_library(cohflow_continuum STATIC ${COHFLOW_CONTINUUM_SOURCES})
 target_include_directories(cohflow_continuum PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 deal_ii_setup_target(cohflow_continuum)

@@ -1,0 +1,352 @@
+#include "flow_parameters.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "parameter_file.h"
+
+namespace cohflow::apps
+{
+  using dealii::ParameterHandler;
+  namespace Patterns = dealii::Patterns;
+
+  namespace
+  {
+    constexpr double pi = 3.14159265358979323846;
+
+    // Patterns::Double(min) admits min itself: strictly positive values use
+    // a tiny minimum instead.
+    const Patterns::Double positive(1e-300);
+
+    std::string
+    str(double x)
+    {
+      std::ostringstream out;
+      out << x;
+      return out.str();
+    }
+  } // namespace
+
+  void
+  SceneParameters::declare_parameters(ParameterHandler &prm)
+  {
+    const continuum::FlowGeometry d;
+    prm.enter_subsection("Scene");
+    prm.declare_entry("Scene",
+                      "inclined plane",
+                      Patterns::Selection(
+                        "inclined plane|vertical chute|inclined channel"),
+                      "inclined plane: uniform layer on a rough base (1D depth "
+                      "profile); vertical chute: flow between rough walls at "
+                      "x = +-W under a confining pressure; inclined channel: "
+                      "cross-section with side walls at y = +-W.");
+    prm.declare_entry("Depth",
+                      str(d.depth),
+                      positive,
+                      "Layer depth h [m] (inclined plane and channel).");
+    prm.declare_entry("Angle",
+                      str(d.angle),
+                      Patterns::Double(0, 90),
+                      "Inclination theta [degrees] (inclined plane and "
+                      "channel); tan(theta) must lie in (mu1, mu2).");
+    prm.declare_entry("Half width",
+                      str(d.half_width),
+                      positive,
+                      "Half width W [m] (vertical chute, inclined channel).");
+    prm.declare_entry(
+      "Confining pressure",
+      str(d.confining_pressure),
+      positive,
+      "Uniform normal stress P [Pa] across the vertical chute.");
+    prm.declare_entry("Packing fraction",
+                      str(d.packing_fraction),
+                      Patterns::Double(0.01, 0.91),
+                      "nu: bulk density rho_b = nu rho_s (uniform).");
+    prm.declare_entry("Gravity", str(d.gravity), positive, "g [m/s^2].");
+    prm.leave_subsection();
+  }
+
+  void
+  SceneParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Scene");
+    geometry.scene              = continuum::scene_from_name(prm.get("Scene"));
+    geometry.depth              = prm.get_double("Depth");
+    geometry.angle              = prm.get_double("Angle");
+    geometry.half_width         = prm.get_double("Half width");
+    geometry.confining_pressure = prm.get_double("Confining pressure");
+    geometry.packing_fraction   = prm.get_double("Packing fraction");
+    geometry.gravity            = prm.get_double("Gravity");
+    prm.leave_subsection();
+  }
+
+  void
+  GrainParameters::declare_parameters(ParameterHandler &prm)
+  {
+    const coupling::GrainProperties d;
+    prm.enter_subsection("Grains");
+    prm.declare_entry("Diameter",
+                      str(d.diameter),
+                      positive,
+                      "Mean grain diameter d [m].");
+    prm.declare_entry("Density",
+                      str(d.density),
+                      positive,
+                      "Grain density rho_s [kg/m^3].");
+    prm.declare_entry(
+      "Adhesion force",
+      str(d.adhesion_force),
+      Patterns::Double(0),
+      "Grain adhesion force fc (2D calibration: force per unit length, "
+      "N/m); the local adhesion index is eta = fc/(p d). 0: no adhesion, and "
+      "the cohesive terms are not evaluated.");
+    prm.leave_subsection();
+  }
+
+  void
+  GrainParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Grains");
+    grains.diameter       = prm.get_double("Diameter");
+    grains.density        = prm.get_double("Density");
+    grains.adhesion_force = prm.get_double("Adhesion force");
+    prm.leave_subsection();
+  }
+
+  void
+  RheologyChoice::declare_parameters(ParameterHandler &prm)
+  {
+    const coupling::RheologyCoefficients d;
+    prm.enter_subsection("Rheology");
+    std::string doc = "The constitutive law, by registered name:";
+    for (const auto &name : coupling::rheology_names())
+      doc += " '" + name + "': " + coupling::rheology_description(name) + ";";
+    prm.declare_entry("Model",
+                      "cohesive mu(I)",
+                      Patterns::Selection(coupling::rheology_name_list()),
+                      doc);
+    prm.declare_entry("mu1", str(d.mu1), Patterns::Double(0, 1), "eq. 6");
+    prm.declare_entry(
+      "mu2",
+      str(d.mu2),
+      Patterns::Double(0, 1),
+      "eq. 6; must exceed mu1 and stay below 1 (it is sin(phi')).");
+    prm.declare_entry("I0", str(d.I0), positive, "eq. 6");
+    prm.declare_entry(
+      "Cohesion",
+      str(d.cohesion),
+      Patterns::Double(0),
+      "c [Pa] of the 'constant cohesion' law (tau = mu p + c).");
+    prm.declare_entry("k0",
+                      str(d.k0),
+                      Patterns::Double(0),
+                      "eq. 8: c/(p eta) at I -> 0.");
+    prm.declare_entry("beta", str(d.beta), Patterns::Double(0), "eq. 8");
+    prm.declare_entry("alpha", str(d.alpha), Patterns::Double(0), "eq. 7");
+    prm.declare_entry("Max cohesive inertial number",
+                      str(d.max_cohesive_inertial_number),
+                      Patterns::Double(0.5, 1),
+                      "Ic is clamped to this value (< 1): eq. 8 diverges at "
+                      "Ic = 1. Clamped points are counted in the summary.");
+    prm.leave_subsection();
+  }
+
+  void
+  RheologyChoice::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Rheology");
+    model                 = prm.get("Model");
+    coefficients.mu1      = prm.get_double("mu1");
+    coefficients.mu2      = prm.get_double("mu2");
+    coefficients.I0       = prm.get_double("I0");
+    coefficients.cohesion = prm.get_double("Cohesion");
+    coefficients.k0       = prm.get_double("k0");
+    coefficients.beta     = prm.get_double("beta");
+    coefficients.alpha    = prm.get_double("alpha");
+    coefficients.max_cohesive_inertial_number =
+      prm.get_double("Max cohesive inertial number");
+    prm.leave_subsection();
+    if (coefficients.mu2 <= coefficients.mu1)
+      throw ParameterError({"Rheology"},
+                           "mu2",
+                           "mu2 = " + str(coefficients.mu2) +
+                             " must exceed mu1 = " + str(coefficients.mu1));
+    if (coefficients.max_cohesive_inertial_number >= 1)
+      throw ParameterError({"Rheology"},
+                           "Max cohesive inertial number",
+                           "must be < 1 (eq. 8 diverges at Ic = 1)");
+  }
+
+  void
+  DiscretizationParameters::declare_parameters(ParameterHandler &prm)
+  {
+    const continuum::Discretization d;
+    prm.enter_subsection("Discretization");
+    prm.declare_entry("Degree",
+                      std::to_string(d.degree),
+                      Patterns::Integer(1, 4),
+                      "Polynomial degree of the Q_k elements.");
+    prm.declare_entry("Coarse cells",
+                      std::to_string(d.coarse_cells),
+                      Patterns::Integer(1, 4096),
+                      "Cells across the profile direction before refinement.");
+    prm.declare_entry("Global refinements",
+                      std::to_string(d.global_refinements),
+                      Patterns::Integer(0, 12),
+                      "");
+    prm.declare_entry(
+      "Adaptive cycles",
+      std::to_string(d.adaptive_cycles),
+      Patterns::Integer(0, 20),
+      "Kelly-indicator refinement cycles after the first solve.");
+    prm.declare_entry("Refine fraction",
+                      str(d.refine_fraction),
+                      Patterns::Double(0, 1),
+                      "");
+    prm.declare_entry("Coarsen fraction",
+                      str(d.coarsen_fraction),
+                      Patterns::Double(0, 1),
+                      "");
+    prm.leave_subsection();
+  }
+
+  void
+  DiscretizationParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Discretization");
+    discretization.degree             = prm.get_integer("Degree");
+    discretization.coarse_cells       = prm.get_integer("Coarse cells");
+    discretization.global_refinements = prm.get_integer("Global refinements");
+    discretization.adaptive_cycles    = prm.get_integer("Adaptive cycles");
+    discretization.refine_fraction    = prm.get_double("Refine fraction");
+    discretization.coarsen_fraction   = prm.get_double("Coarsen fraction");
+    prm.leave_subsection();
+    if (discretization.refine_fraction + discretization.coarsen_fraction > 1)
+      throw ParameterError({"Discretization"},
+                           "Coarsen fraction",
+                           "refine + coarsen fractions must not exceed 1");
+  }
+
+  void
+  NonlinearSolverParameters::declare_parameters(ParameterHandler &prm)
+  {
+    const continuum::NonlinearSolverSettings d;
+    prm.enter_subsection("Nonlinear solver");
+    prm.declare_entry("Regularization",
+                      str(d.regularization),
+                      positive,
+                      "epsilon [1/s] in gammadot_reg = sqrt(gammadot^2 + "
+                      "epsilon^2); eta_eff = tau(gammadot_reg)/gammadot_reg.");
+    prm.declare_entry("Continuation steps",
+                      std::to_string(d.continuation_steps),
+                      Patterns::Integer(0, 10),
+                      "Solve first with epsilon * factor^k, k = steps..0.");
+    prm.declare_entry("Continuation factor",
+                      str(d.continuation_factor),
+                      Patterns::Double(1, 1000),
+                      "");
+    prm.declare_entry("Pressure floor",
+                      str(d.pressure_floor),
+                      Patterns::Double(1e-14, 0.1),
+                      "p is clamped to this fraction of the largest pressure "
+                      "(p -> 0 at a free surface).");
+    prm.declare_entry("Picard iterations",
+                      std::to_string(d.picard_iterations),
+                      Patterns::Integer(0, 100),
+                      "Before Newton, first stage only.");
+    prm.declare_entry("Max Newton iterations",
+                      std::to_string(d.max_newton_iterations),
+                      Patterns::Integer(1, 500),
+                      "Per stage.");
+    prm.declare_entry("Tolerance",
+                      str(d.tolerance),
+                      Patterns::Double(1e-14, 1e-2),
+                      "On ||R|| / ||F||.");
+    prm.declare_entry("Linear tolerance",
+                      str(d.linear_tolerance),
+                      Patterns::Double(1e-14, 1e-1),
+                      "Relative, CG + AMG.");
+    prm.declare_entry("Tangent safety",
+                      str(d.tangent_safety),
+                      Patterns::Double(1e-12, 1),
+                      "The Newton tangent keeps at least this fraction of "
+                      "eta_eff (positive-definite safeguard).");
+    prm.leave_subsection();
+  }
+
+  void
+  NonlinearSolverParameters::parse_parameters(ParameterHandler &prm)
+  {
+    prm.enter_subsection("Nonlinear solver");
+    solver.regularization        = prm.get_double("Regularization");
+    solver.continuation_steps    = prm.get_integer("Continuation steps");
+    solver.continuation_factor   = prm.get_double("Continuation factor");
+    solver.pressure_floor        = prm.get_double("Pressure floor");
+    solver.picard_iterations     = prm.get_integer("Picard iterations");
+    solver.max_newton_iterations = prm.get_integer("Max Newton iterations");
+    solver.tolerance             = prm.get_double("Tolerance");
+    solver.linear_tolerance      = prm.get_double("Linear tolerance");
+    solver.tangent_safety        = prm.get_double("Tangent safety");
+    prm.leave_subsection();
+  }
+
+  void
+  FlowParameters::declare_parameters(ParameterHandler &prm)
+  {
+    SceneParameters::declare_parameters(prm);
+    GrainParameters::declare_parameters(prm);
+    RheologyChoice::declare_parameters(prm);
+    DiscretizationParameters::declare_parameters(prm);
+    NonlinearSolverParameters::declare_parameters(prm);
+  }
+
+  void
+  FlowParameters::parse_parameters(ParameterHandler &prm)
+  {
+    scene.parse_parameters(prm);
+    grains.parse_parameters(prm);
+    rheology.parse_parameters(prm);
+    discretization.parse_parameters(prm);
+    nonlinear.parse_parameters(prm);
+
+    // A steady flow is asked for: refuse what cannot have one.
+    const auto &g = scene.geometry;
+    const auto &c = rheology.coefficients;
+    if (g.scene == continuum::Scene::vertical_chute)
+      {
+        const double mW = g.packing_fraction * grains.grains.density *
+                          g.gravity * g.half_width / g.confining_pressure;
+        if (mW >= c.mu2)
+          throw ParameterError({"Scene"},
+                               "Confining pressure",
+                               "rho_b g W / P = " + str(mW) +
+                                 " >= mu2 = " + str(c.mu2) +
+                                 ": the walls cannot hold the weight, no "
+                                 "steady flow");
+      }
+    else
+      {
+        const double t = std::tan(g.angle * pi / 180);
+        if (t <= c.mu1 || t >= c.mu2)
+          throw ParameterError({"Scene"},
+                               "Angle",
+                               "tan(theta) = " + str(t) +
+                                 " is outside the flowing range (mu1, mu2) "
+                                 "= (" +
+                                 str(c.mu1) + ", " + str(c.mu2) +
+                                 "): no steady flow at this angle");
+      }
+  }
+
+  continuum::FlowProblem
+  FlowParameters::problem() const
+  {
+    return {scene.geometry, discretization.discretization, nonlinear.solver};
+  }
+
+  coupling::RheologyParameters
+  FlowParameters::rheology_parameters() const
+  {
+    return {grains.grains, rheology.coefficients};
+  }
+} // namespace cohflow::apps

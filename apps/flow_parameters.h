@@ -1,0 +1,89 @@
+#pragma once
+
+// Parameter-file glue for `cohflow flow`: one struct per subsection, each
+// with declare_parameters / parse_parameters, filling the plain structs of
+// continuum/ and coupling/ (which stay free of ParameterHandler).
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <continuum/shear_flow.h>
+#include <coupling/rheology_registry.h>
+
+#include <string>
+
+namespace cohflow::apps
+{
+  /// subsection Scene
+  struct SceneParameters
+  {
+    continuum::FlowGeometry geometry;
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// subsection Grains
+  struct GrainParameters
+  {
+    coupling::GrainProperties grains;
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// subsection Rheology: the law by name (registry) and its coefficients.
+  struct RheologyChoice
+  {
+    std::string                    model = "cohesive mu(I)";
+    coupling::RheologyCoefficients coefficients;
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// subsection Discretization
+  struct DiscretizationParameters
+  {
+    continuum::Discretization discretization;
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// subsection Nonlinear solver
+  struct NonlinearSolverParameters
+  {
+    continuum::NonlinearSolverSettings solver;
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  /// Everything `cohflow flow` reads, with the cross-subsection physics
+  /// checks (flowing range of the angle, chute width) done at parse time.
+  struct FlowParameters
+  {
+    SceneParameters           scene;
+    GrainParameters           grains;
+    RheologyChoice            rheology;
+    DiscretizationParameters  discretization;
+    NonlinearSolverParameters nonlinear;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    /// Throws ParameterError for values their Pattern admits but the
+    /// physics does not.
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+
+    continuum::FlowProblem
+    problem() const;
+    coupling::RheologyParameters
+    rheology_parameters() const;
+  };
+} // namespace cohflow::apps

@@ -1,0 +1,116 @@
+// Scene names and the summary formats: plain C++, no deal.II (cheap TU).
+#include <continuum/shear_flow.h>
+
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace cohflow::continuum
+{
+  std::string
+  scene_name(Scene scene)
+  {
+    switch (scene)
+      {
+        case Scene::inclined_plane:
+          return "inclined plane";
+        case Scene::vertical_chute:
+          return "vertical chute";
+        case Scene::inclined_channel:
+          return "inclined channel";
+      }
+    return "";
+  }
+
+  Scene
+  scene_from_name(const std::string &name)
+  {
+    for (Scene s : {Scene::inclined_plane,
+                    Scene::vertical_chute,
+                    Scene::inclined_channel})
+      if (scene_name(s) == name)
+        return s;
+    throw std::invalid_argument("unknown scene '" + name + "'");
+  }
+
+  namespace
+  {
+    std::string
+    quoted(const std::string &s)
+    {
+      std::string out = "\"";
+      for (char c : s)
+        out +=
+          (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      return out + "\"";
+    }
+  } // namespace
+
+  std::string
+  FlowSummary::to_json() const
+  {
+    std::ostringstream out;
+    out << std::setprecision(10);
+    out << "{\n"
+        << "  \"scene\": " << quoted(scene_name(scene)) << ",\n"
+        << "  \"rheology\": " << quoted(rheology) << ",\n"
+        << "  \"ranks\": " << n_ranks << ",\n"
+        << "  \"cells\": " << n_cells << ",\n"
+        << "  \"dofs\": " << n_dofs << ",\n"
+        << "  \"converged\": " << (converged ? "true" : "false") << ",\n"
+        << "  \"flowing\": " << (flowing ? "true" : "false") << ",\n"
+        << "  \"diagnosis\": " << quoted(diagnosis) << ",\n"
+        << "  \"regularization_epsilon\": " << epsilon << ",\n"
+        << "  \"flux\": " << flux << ",\n"
+        << "  \"surface_velocity\": " << surface_velocity << ",\n"
+        << "  \"plug_thickness\": " << plug_thickness << ",\n"
+        << "  \"reference\": " << quoted(reference) << ",\n"
+        << "  \"reference_l2_error\": " << reference_l2_error << ",\n"
+        << "  \"reference_surface_velocity\": " << reference_surface_velocity
+        << ",\n"
+        << "  \"reference_plug_thickness\": " << reference_plug_thickness
+        << ",\n"
+        << "  \"reference_flux\": " << reference_flux << ",\n"
+        << "  \"picard_iterations\": " << picard_iterations << ",\n"
+        << "  \"newton_iterations\": " << newton_iterations << ",\n"
+        << "  \"newton_iterations_last_stage\": "
+        << newton_iterations_last_stage << ",\n"
+        << "  \"linear_solves\": " << linear_solves << ",\n"
+        << "  \"linear_iterations\": " << linear_iterations << ",\n"
+        << "  \"final_residual\": " << final_residual << ",\n"
+        << "  \"ic_clamped_points\": " << ic_clamped_points << ",\n"
+        << "  \"nonlinear_solve_time\": " << nonlinear_solve_time << ",\n"
+        << "  \"linear_solve_time\": " << linear_solve_time << ",\n"
+        << "  \"wall_time\": " << wall_time << "\n"
+        << "}\n";
+    return out.str();
+  }
+
+  std::string
+  FlowSummary::to_text() const
+  {
+    std::ostringstream out;
+    out << std::setprecision(6);
+    out << scene_name(scene) << " with " << rheology << ": " << n_dofs
+        << " DoFs, " << n_cells << " cells, " << n_ranks << " rank(s)\n"
+        << "  converged " << (converged ? "yes" : "NO") << ", flowing "
+        << (flowing ? "yes" : "no") << ", |R|/|F| = " << final_residual << "\n"
+        << "  Picard " << picard_iterations << ", Newton " << newton_iterations
+        << " (last stage " << newton_iterations_last_stage << "), "
+        << linear_solves << " linear solves, " << linear_iterations
+        << " CG iterations\n"
+        << "  flux " << flux << ", surface velocity " << surface_velocity
+        << " m/s, plug thickness " << plug_thickness << " m\n";
+    if (!reference.empty())
+      out << "  reference (" << reference << "): relative L2 error "
+          << reference_l2_error << ", surface velocity "
+          << reference_surface_velocity << ", plug " << reference_plug_thickness
+          << "\n";
+    out << "  time: nonlinear solve " << nonlinear_solve_time
+        << " s (linear solves " << linear_solve_time << " s), wall "
+        << wall_time << " s\n";
+    if (!diagnosis.empty())
+      out << "  note: " << diagnosis << "\n";
+    return out.str();
+  }
+} // namespace cohflow::continuum

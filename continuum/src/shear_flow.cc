@@ -1,0 +1,1050 @@
+// The deal.II solver behind continuum/shear_flow.h (the only heavy
+// translation unit of the library). Tutorial shape (step-15/step-57):
+// run() -> make_grid, setup_system, nonlinear_solve {assemble_system,
+// solve}, process_solution, output_results, refine_mesh.
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/function.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/distributed/grid_refinement.h>
+#include <deal.II/distributed/solution_transfer.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+#include <deal.II/numerics/error_estimator.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <continuum/shear_flow.h>
+#include <coupling/output_directory.h>
+#include <coupling/rheology_analytic.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace cohflow::continuum
+{
+  using namespace dealii;
+  constexpr int dim = 2;
+  using MPIVector   = TrilinosWrappers::MPI::Vector;
+
+  namespace
+  {
+    constexpr double pi = 3.14159265358979323846;
+
+    // What distinguishes the scenes: domain, walls, pressure, body force.
+    // The profile coordinate s is always component 1 of a point.
+    struct ScenePhysics
+    {
+      ScenePhysics(const FlowGeometry &g, double rho_s, double floor_fraction)
+        : geometry(g)
+        , rho_b(g.packing_fraction * rho_s)
+      {
+        const double theta = g.angle * pi / 180;
+        const bool   chute = g.scene == Scene::vertical_chute;
+        body_force =
+          chute ? rho_b * g.gravity : rho_b * g.gravity * std::sin(theta);
+        lithostatic = chute ? 0 : rho_b * g.gravity * std::cos(theta);
+        p_max       = chute ? g.confining_pressure : lithostatic * g.depth;
+        p_min       = floor_fraction * p_max;
+      }
+
+      double
+      pressure(const Point<dim> &x) const
+      {
+        const double p = geometry.scene == Scene::vertical_chute ?
+                           geometry.confining_pressure :
+                           lithostatic * (geometry.depth - x[1]);
+        return std::max(p, p_min);
+      }
+
+      // Profile range in s and the lateral extent of the mesh.
+      double
+      s_min() const
+      {
+        return geometry.scene == Scene::vertical_chute ? -geometry.half_width :
+                                                         0;
+      }
+      double
+      s_max() const
+      {
+        return geometry.scene == Scene::vertical_chute ? geometry.half_width :
+                                                         geometry.depth;
+      }
+      bool
+      is_strip() const
+      {
+        return geometry.scene != Scene::inclined_channel;
+      }
+
+      // Boundary ids of GridGenerator's colorized rectangle: 0 x_min,
+      // 1 x_max, 2 y_min, 3 y_max.
+      std::vector<types::boundary_id>
+      walls() const
+      {
+        switch (geometry.scene)
+          {
+            case Scene::inclined_plane:
+              return {2};
+            case Scene::vertical_chute:
+              return {2, 3};
+            case Scene::inclined_channel:
+              return {0, 1, 2};
+          }
+        return {};
+      }
+
+      const FlowGeometry geometry;
+      const double       rho_b;
+      double             body_force = 0, lithostatic = 0;
+      double             p_max = 0, p_min = 0;
+    };
+
+    class ReferenceVelocity : public Function<dim>
+    {
+    public:
+      explicit ReferenceVelocity(std::function<double(double)> f)
+        : velocity(std::move(f))
+      {}
+      double
+      value(const Point<dim> &x, const unsigned int) const override
+      {
+        return velocity(x[1]);
+      }
+
+    private:
+      std::function<double(double)> velocity;
+    };
+
+    // Derived fields for ParaView: shear rate, p, I, eta_eff, stress.
+    class FlowPostprocessor : public DataPostprocessor<dim>
+    {
+    public:
+      FlowPostprocessor(const coupling::Rheology &law,
+                        const ScenePhysics       &scene,
+                        double                    epsilon)
+        : law(law)
+        , scene(scene)
+        , epsilon(epsilon)
+      {}
+
+      void
+      evaluate_scalar_field(const DataPostprocessorInputs::Scalar<dim> &in,
+                            std::vector<Vector<double>> &out) const override
+      {
+        for (unsigned int q = 0; q < in.solution_gradients.size(); ++q)
+          {
+            const double gd = in.solution_gradients[q].norm();
+            const double p  = scene.pressure(in.evaluation_points[q]);
+            const auto   v  = law.viscosity(gd, p, epsilon);
+            out[q](0)       = gd;
+            out[q](1)       = p;
+            out[q](2)       = law.inertial_number(gd, p);
+            out[q](3)       = v.viscosity;
+            out[q](4)       = v.viscosity * gd;
+          }
+      }
+
+      std::vector<std::string>
+      get_names() const override
+      {
+        return {"shear_rate",
+                "pressure",
+                "inertial_number",
+                "viscosity",
+                "shear_stress"};
+      }
+
+      UpdateFlags
+      get_needed_update_flags() const override
+      {
+        return update_gradients | update_quadrature_points;
+      }
+
+    private:
+      const coupling::Rheology &law;
+      const ScenePhysics       &scene;
+      const double              epsilon;
+    };
+
+    double
+    seconds_since(std::chrono::steady_clock::time_point start)
+    {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                           start)
+        .count();
+    }
+  } // namespace
+
+  class ShearFlow::Implementation
+  {
+  public:
+    Implementation(const FlowProblem        &problem,
+                   const coupling::Rheology &law,
+                   MPI_Comm                  communicator);
+
+    FlowSummary
+    run(const OutputSettings &output);
+
+    void
+    set_reference(const std::string &name, std::function<double(double)> f)
+    {
+      reference_name     = name;
+      reference_velocity = std::move(f);
+    }
+
+  private:
+    enum class Linearization
+    {
+      picard,
+      newton
+    };
+
+    void
+    make_grid();
+    void
+    setup_system();
+    double
+    assemble_system(const MPIVector &u, Linearization mode, bool with_matrix);
+    double
+    residual(const MPIVector &u);
+    unsigned int
+    solve();
+    bool
+    line_search(double r, double &lambda, double &r_trial);
+    bool
+    nonlinear_solve(unsigned int picard_steps, double tolerance);
+    void
+    refine_mesh();
+    void
+    process_solution();
+    void
+    sample_profile();
+    void
+    output_results(unsigned int cycle);
+    void
+    write_profile_files() const;
+    void
+    default_reference();
+    std::string
+    pre_check();
+
+    MPI_Comm                     comm;
+    const FlowProblem            problem;
+    const coupling::Rheology    &law;
+    const ScenePhysics           scene;
+    ConditionalOStream           pcout;
+    std::unique_ptr<TimerOutput> timer;
+    OutputSettings               output;
+
+    parallel::distributed::Triangulation<dim> triangulation;
+    FE_Q<dim>                                 fe;
+    DoFHandler<dim>                           dof_handler;
+    IndexSet                                  locally_owned, locally_relevant;
+    AffineConstraints<double>                 constraints;
+    TrilinosWrappers::SparseMatrix            system_matrix;
+    MPIVector                                 solution; ///< ghosted
+    MPIVector    current, newton_update, system_rhs, evaluation_point;
+    double       load_norm          = 1;
+    double       epsilon            = 0;
+    unsigned int safeguarded_points = 0, clamped_points = 0;
+
+    std::string                                 reference_name;
+    std::function<double(double)>               reference_velocity;
+    coupling::ReferenceProfile                  reference_profile;
+    FlowSummary                                 summary;
+    std::vector<std::pair<double, std::string>> pvd_records;
+  };
+
+  ShearFlow::Implementation::Implementation(const FlowProblem        &problem,
+                                            const coupling::Rheology &law,
+                                            MPI_Comm communicator)
+    : comm(communicator)
+    , problem(problem)
+    , law(law)
+    , scene(problem.geometry,
+            law.grains().density,
+            problem.solver.pressure_floor)
+    , pcout(std::cout, false)
+    , triangulation(communicator)
+    , fe(problem.discretization.degree)
+    , dof_handler(triangulation)
+    , epsilon(problem.solver.regularization)
+  {
+    default_reference();
+  }
+
+  // Closed forms where they exist (no cohesion), otherwise the
+  // semi-analytic profile; the channel cross-section has none.
+  void
+  ShearFlow::Implementation::default_reference()
+  {
+    const FlowGeometry &g = problem.geometry;
+    if (g.scene == Scene::inclined_channel)
+      return;
+    const bool chute  = g.scene == Scene::vertical_chute;
+    const auto layer  = chute ?
+                          coupling::vertical_chute_layer(g.half_width,
+                                                        g.confining_pressure,
+                                                        scene.rho_b,
+                                                        g.gravity) :
+                          coupling::inclined_plane_layer(g.depth,
+                                                        g.angle * pi / 180,
+                                                        scene.rho_b,
+                                                        g.gravity);
+    reference_profile = coupling::semi_analytic_profile(
+      law, layer, 8000, problem.solver.pressure_floor);
+    const auto &c = law.coefficients();
+    const auto &d = law.grains();
+    if (!law.cohesive() && !chute)
+      set_reference("Bagnold closed form", [=](double z) {
+        return coupling::bagnold_velocity(
+          c, d, g.depth, g.angle * pi / 180, g.packing_fraction, g.gravity, z);
+      });
+    else if (!law.cohesive() && chute)
+      set_reference("vertical chute closed form", [=](double x) {
+        return coupling::vertical_chute_velocity(
+          c, d, g.half_width, g.confining_pressure, scene.rho_b, g.gravity, x);
+      });
+    else
+      {
+        const auto   profile = reference_profile;
+        const double W       = g.half_width;
+        set_reference("semi-analytic (root bracketing + quadrature)",
+                      [profile, chute, W](double s) {
+                        return profile.velocity(chute ? W - std::abs(s) : s);
+                      });
+      }
+  }
+
+  void
+  ShearFlow::Implementation::make_grid()
+  {
+    const FlowGeometry &g = problem.geometry;
+    const unsigned int  n = problem.discretization.coarse_cells;
+    const double        L = scene.s_max() - scene.s_min();
+    if (scene.is_strip())
+      // One column of square cells: with zero flux through the sides the
+      // solution is exactly the 1D depth (or cross-channel) profile.
+      GridGenerator::subdivided_hyper_rectangle(triangulation,
+                                                {1u, n},
+                                                Point<dim>(0, scene.s_min()),
+                                                Point<dim>(L / n,
+                                                           scene.s_max()),
+                                                true);
+    else
+      {
+        // Even number of columns so that y = 0 is a mesh line.
+        const unsigned int half = std::max(1u,
+                                           static_cast<unsigned int>(std::round(
+                                             g.half_width / g.depth * n)));
+        GridGenerator::subdivided_hyper_rectangle(triangulation,
+                                                  {2 * half, n},
+                                                  Point<dim>(-g.half_width, 0),
+                                                  Point<dim>(g.half_width,
+                                                             g.depth),
+                                                  true);
+      }
+    triangulation.refine_global(problem.discretization.global_refinements);
+  }
+
+  void
+  ShearFlow::Implementation::setup_system()
+  {
+    TimerOutput::Scope t(*timer, "setup");
+    dof_handler.distribute_dofs(fe);
+    locally_owned = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
+
+    constraints.clear();
+    constraints.reinit(locally_relevant);
+    DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+    for (const auto id : scene.walls())
+      VectorTools::interpolate_boundary_values(dof_handler,
+                                               id,
+                                               Functions::ZeroFunction<dim>(),
+                                               constraints);
+    constraints.close();
+
+    DynamicSparsityPattern dsp(locally_relevant);
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+    SparsityTools::distribute_sparsity_pattern(dsp,
+                                               locally_owned,
+                                               comm,
+                                               locally_relevant);
+    system_matrix.reinit(locally_owned, locally_owned, dsp, comm);
+    solution.reinit(locally_owned, locally_relevant, comm);
+    evaluation_point.reinit(locally_owned, locally_relevant, comm);
+    current.reinit(locally_owned, comm);
+    newton_update.reinit(locally_owned, comm);
+    system_rhs.reinit(locally_owned, comm);
+
+    // ||F||: the residual at u = 0 is minus the load vector.
+    MPIVector zero(locally_owned, locally_relevant, comm);
+    load_norm = assemble_system(zero, Linearization::picard, false);
+    if (!(load_norm > 0))
+      load_norm = 1;
+  }
+
+  // Assembles the residual R(u) (rhs = -R) and, with @p with_matrix, the
+  // Picard matrix (eta_eff) or the Newton tangent with the safeguard.
+  // Returns ||R|| over the unconstrained DoFs.
+  double
+  ShearFlow::Implementation::assemble_system(const MPIVector &u,
+                                             Linearization    mode,
+                                             bool             with_matrix)
+  {
+    const QGauss<dim>           quadrature(fe.degree + 2);
+    FEValues<dim>               fe_values(fe,
+                            quadrature,
+                            update_values | update_gradients |
+                              update_quadrature_points | update_JxW_values);
+    const unsigned int          dofs_per_cell = fe.n_dofs_per_cell();
+    const unsigned int          n_q           = quadrature.size();
+    FullMatrix<double>          cell_matrix(dofs_per_cell, dofs_per_cell);
+    dealii::Vector<double>      cell_rhs(dofs_per_cell);
+    std::vector<Tensor<1, dim>> grad_u(n_q);
+    std::vector<types::global_dof_index> dofs(dofs_per_cell);
+    const double                         safety = problem.solver.tangent_safety;
+    const double                         f      = scene.body_force;
+
+    if (with_matrix)
+      system_matrix = 0;
+    system_rhs         = 0;
+    safeguarded_points = 0;
+    clamped_points     = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values.get_function_gradients(u, grad_u);
+          cell_matrix = 0;
+          cell_rhs    = 0;
+          for (unsigned int q = 0; q < n_q; ++q)
+            {
+              const double gd = grad_u[q].norm();
+              const double p  = scene.pressure(fe_values.quadrature_point(q));
+              const auto   v  = law.viscosity(gd, p, epsilon);
+              clamped_points += v.stress.ic_clamped;
+              // Tangent: eta I + alpha (deta/dgd / gd) grad u (x) grad u;
+              // its smallest eigenvalue is eta + alpha gd deta/dgd.
+              double k = gd > 0 ? v.dviscosity_drate / gd : 0;
+              if (mode == Linearization::picard)
+                k = 0;
+              else if (v.viscosity + gd * gd * k < safety * v.viscosity)
+                {
+                  k = -(1 - safety) * v.viscosity / (gd * gd);
+                  ++safeguarded_points;
+                }
+              const double JxW = fe_values.JxW(q);
+              for (unsigned int i = 0; i < dofs_per_cell; ++i)
+                {
+                  const auto &grad_i = fe_values.shape_grad(i, q);
+                  cell_rhs(i) -= (v.viscosity * grad_u[q] * grad_i -
+                                  f * fe_values.shape_value(i, q)) *
+                                 JxW;
+                  if (with_matrix)
+                    for (unsigned int j = 0; j < dofs_per_cell; ++j)
+                      {
+                        const auto &grad_j = fe_values.shape_grad(j, q);
+                        cell_matrix(i, j) +=
+                          (v.viscosity * grad_i * grad_j +
+                           k * (grad_u[q] * grad_i) * (grad_u[q] * grad_j)) *
+                          JxW;
+                      }
+                }
+            }
+          cell->get_dof_indices(dofs);
+          if (with_matrix)
+            constraints.distribute_local_to_global(
+              cell_matrix, cell_rhs, dofs, system_matrix, system_rhs);
+          else
+            constraints.distribute_local_to_global(cell_rhs, dofs, system_rhs);
+        }
+    if (with_matrix)
+      system_matrix.compress(VectorOperation::add);
+    system_rhs.compress(VectorOperation::add);
+    safeguarded_points = Utilities::MPI::sum(safeguarded_points, comm);
+    clamped_points     = Utilities::MPI::sum(clamped_points, comm);
+    return system_rhs.l2_norm();
+  }
+
+  double
+  ShearFlow::Implementation::residual(const MPIVector &u)
+  {
+    return assemble_system(u, Linearization::picard, false) / load_norm;
+  }
+
+  // CG + algebraic multigrid on the (symmetric positive definite) system;
+  // a direct solve if CG stalls on a badly conditioned plug.
+  unsigned int
+  ShearFlow::Implementation::solve()
+  {
+    TimerOutput::Scope                t(*timer, "linear solve");
+    const auto                        start = std::chrono::steady_clock::now();
+    SolverControl                     control(5000,
+                          problem.solver.linear_tolerance *
+                            system_rhs.l2_norm(),
+                          false,
+                          false);
+    TrilinosWrappers::PreconditionAMG amg;
+    TrilinosWrappers::PreconditionAMG::AdditionalData data;
+    data.elliptic              = true;
+    data.higher_order_elements = fe.degree > 1;
+    data.smoother_sweeps       = 2;
+    data.aggregation_threshold = 0.02;
+    amg.initialize(system_matrix, data);
+    newton_update           = 0;
+    unsigned int iterations = 0;
+    try
+      {
+        SolverCG<MPIVector> cg(control);
+        cg.solve(system_matrix, newton_update, system_rhs, amg);
+        iterations = control.last_step();
+      }
+    catch (const SolverControl::NoConvergence &)
+      {
+        SolverControl                  direct_control;
+        TrilinosWrappers::SolverDirect direct(direct_control);
+        newton_update = 0;
+        direct.solve(system_matrix, newton_update, system_rhs);
+        iterations = control.last_step();
+        summary.diagnosis += "CG stalled once; a direct solve was used. ";
+      }
+    constraints.distribute(newton_update);
+    ++summary.linear_solves;
+    summary.linear_iterations += iterations;
+    summary.linear_solve_time += seconds_since(start);
+    return iterations;
+  }
+
+  // Backtracking on ||R||: u + lambda du with lambda = 1, 1/2, ... until
+  // the residual decreases (Armijo-like, c = 1e-4). The trial state is left
+  // in evaluation_point; returns whether a decrease was found.
+  bool
+  ShearFlow::Implementation::line_search(double  r,
+                                         double &lambda,
+                                         double &r_trial)
+  {
+    lambda = 1;
+    for (unsigned int halvings = 0; halvings < 10; ++halvings)
+      {
+        current = solution;
+        current.add(lambda, newton_update);
+        evaluation_point = current;
+        r_trial          = residual(evaluation_point);
+        if (std::isfinite(r_trial) && r_trial <= (1 - 1e-4 * lambda) * r)
+          return true;
+        if (halvings < 9)
+          lambda *= 0.5;
+      }
+    return false;
+  }
+
+  // Picard steps, then Newton with a backtracking line search on ||R||.
+  bool
+  ShearFlow::Implementation::nonlinear_solve(unsigned int picard_steps,
+                                             double       tolerance)
+  {
+    TimerOutput::Scope t(*timer, "nonlinear solve");
+    double             r = residual(solution);
+    const unsigned int max_steps =
+      picard_steps + problem.solver.max_newton_iterations;
+    unsigned int newton = 0;
+    for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
+      {
+        const auto mode =
+          k < picard_steps ? Linearization::picard : Linearization::newton;
+        NonlinearStep step;
+        step.kind    = mode == Linearization::picard ? "picard" : "newton";
+        step.epsilon = epsilon;
+        assemble_system(solution, mode, true);
+        step.safeguarded       = safeguarded_points;
+        step.linear_iterations = solve();
+
+        double lambda = 1, r_trial = r;
+        if (!line_search(r, lambda, r_trial) && mode == Linearization::newton)
+          {
+            // Not a descent direction (decreasing flow curve, or far from
+            // the solution): take a Picard step instead.
+            step.kind = "newton->picard";
+            assemble_system(solution, Linearization::picard, true);
+            step.linear_iterations += solve();
+            if (!line_search(r, lambda, r_trial))
+              {
+                // No direction reduces ||R||: round-off level of this
+                // discretization (or a genuinely stuck iteration).
+                pcout << "    stagnated at |R|/|F| = " << r << std::endl;
+                break;
+              }
+          }
+        if (!std::isfinite(r_trial))
+          {
+            summary.diagnosis += "the nonlinear iteration produced a "
+                                 "non-finite residual and was stopped. ";
+            return false;
+          }
+        solution         = evaluation_point;
+        r                = r_trial;
+        step.step_length = lambda;
+        step.residual    = r;
+        summary.history.push_back(step);
+        (mode == Linearization::picard ? summary.picard_iterations :
+                                         summary.newton_iterations)++;
+        newton += mode == Linearization::newton;
+        pcout << "    " << step.kind << " eps=" << epsilon << "  |R|/|F|=" << r
+              << "  step=" << lambda << "  CG its=" << step.linear_iterations
+              << (step.safeguarded ?
+                    "  safeguarded points=" + std::to_string(step.safeguarded) :
+                    "")
+              << std::endl;
+      }
+    summary.newton_iterations_last_stage = newton;
+    summary.final_residual               = r;
+    return r <= tolerance;
+  }
+
+  void
+  ShearFlow::Implementation::refine_mesh()
+  {
+    dealii::Vector<float> indicators(triangulation.n_active_cells());
+    KellyErrorEstimator<dim>::estimate(
+      dof_handler, QGauss<dim - 1>(fe.degree + 1), {}, solution, indicators);
+    parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(
+      triangulation,
+      indicators,
+      problem.discretization.refine_fraction,
+      problem.discretization.coarsen_fraction);
+    parallel::distributed::SolutionTransfer<dim, MPIVector> transfer(
+      dof_handler);
+    triangulation.prepare_coarsening_and_refinement();
+    transfer.prepare_for_coarsening_and_refinement(solution);
+    triangulation.execute_coarsening_and_refinement();
+    setup_system();
+    MPIVector transferred(locally_owned, comm);
+    transfer.interpolate(transferred);
+    constraints.distribute(transferred);
+    solution = transferred;
+  }
+
+  // Samples the solution along the line x = 0 (the strip's edge, the
+  // channel's centre line) at Gauss-Lobatto points of each cell face there.
+  void
+  ShearFlow::Implementation::sample_profile()
+  {
+    const QGaussLobatto<1>  line(fe.degree + 3);
+    std::vector<Point<dim>> points;
+    for (const auto &x : line.get_points())
+      points.emplace_back(0, x[0]);
+    const Quadrature<dim> on_face(points,
+                                  std::vector<double>(points.size(), 1.0));
+    FEValues<dim>         fe_values(
+      fe, on_face, update_values | update_gradients | update_quadrature_points);
+    std::vector<double>         u(points.size());
+    std::vector<Tensor<1, dim>> grad_u(points.size());
+    const double                L = scene.s_max() - scene.s_min();
+    std::vector<ProfilePoint>   local;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned() &&
+          std::abs(cell->face(0)->center()[0]) < 1e-10 * L)
+        {
+          fe_values.reinit(cell);
+          fe_values.get_function_values(solution, u);
+          fe_values.get_function_gradients(solution, grad_u);
+          for (unsigned int q = 0; q < points.size(); ++q)
+            {
+              ProfilePoint pt;
+              const auto  &x = fe_values.quadrature_point(q);
+              pt.s           = x[1];
+              pt.u           = u[q];
+              pt.pressure    = scene.pressure(x);
+              pt.shear_rate  = grad_u[q].norm();
+              pt.I           = law.inertial_number(pt.shear_rate, pt.pressure);
+              pt.viscosity =
+                law.viscosity(pt.shear_rate, pt.pressure, epsilon).viscosity;
+              pt.stress       = pt.viscosity * pt.shear_rate;
+              pt.yield_stress = law.yield_stress(pt.pressure);
+              pt.u_reference =
+                reference_velocity ? reference_velocity(pt.s) : 0;
+              local.push_back(pt);
+            }
+        }
+    // Gathered as plain doubles (ProfilePoint has no serialize()).
+    constexpr unsigned int n_fields = sizeof(ProfilePoint) / sizeof(double);
+    static_assert(n_fields * sizeof(double) == sizeof(ProfilePoint));
+    std::vector<double> flat(local.size() * n_fields);
+    std::memcpy(flat.data(), local.data(), flat.size() * sizeof(double));
+    std::vector<ProfilePoint> all;
+    for (const auto &part : Utilities::MPI::all_gather(comm, flat))
+      {
+        const std::size_t n = part.size() / n_fields;
+        all.resize(all.size() + n);
+        std::memcpy(&all[all.size() - n],
+                    part.data(),
+                    n * sizeof(ProfilePoint));
+      }
+    std::sort(all.begin(), all.end(), [](const auto &a, const auto &b) {
+      return a.s < b.s;
+    });
+    summary.profile.clear();
+    for (const auto &pt : all)
+      if (summary.profile.empty() ||
+          pt.s - summary.profile.back().s > 1e-12 * L)
+        summary.profile.push_back(pt);
+  }
+
+  // The step-57 process_solution: flux, surface velocity, plug thickness
+  // and the error against the reference profile.
+  void
+  ShearFlow::Implementation::process_solution()
+  {
+    TimerOutput::Scope t(*timer, "process solution");
+    sample_profile();
+    const auto &prof = summary.profile;
+
+    // Plug: walk from the stress-free end (surface, or centre of the chute)
+    // towards the wall while the stress stays below the yield stress. The
+    // end point itself (zero stress) is skipped.
+    const bool   chute = problem.geometry.scene == Scene::vertical_chute;
+    const double s_end = chute ? 0 : scene.s_max();
+    std::vector<const ProfilePoint *> walk;
+    for (auto it = prof.rbegin(); it != prof.rend(); ++it)
+      if (!chute || it->s >= 0)
+        walk.push_back(&*it);
+    if (chute)
+      std::reverse(walk.begin(), walk.end()); // centre first
+    summary.plug_thickness = 0;
+    bool all_unyielded     = walk.size() > 1;
+    for (std::size_t i = 1; i < walk.size(); ++i)
+      {
+        const double g = walk[i]->stress - walk[i]->yield_stress;
+        if (g >= 0)
+          {
+            all_unyielded = false;
+            if (i > 1)
+              {
+                const double g0 =
+                  walk[i - 1]->stress - walk[i - 1]->yield_stress;
+                const double t = g0 / (g0 - g);
+                const double s =
+                  walk[i - 1]->s + t * (walk[i]->s - walk[i - 1]->s);
+                summary.plug_thickness = std::abs(s - s_end);
+              }
+            break;
+          }
+      }
+    if (all_unyielded)
+      summary.plug_thickness =
+        chute ? problem.geometry.half_width : problem.geometry.depth;
+    summary.flowing = !all_unyielded;
+
+    double surface = 0;
+    for (const auto &pt : prof)
+      surface = std::max(surface, pt.u);
+    summary.surface_velocity = surface;
+
+    // Flux: integral of u over the domain (per unit width on a strip).
+    const QGauss<dim> quadrature(fe.degree + 2);
+    FEValues<dim> fe_values(fe, quadrature, update_values | update_JxW_values);
+    std::vector<double> u(quadrature.size());
+    double              flux = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values.get_function_values(solution, u);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            flux += u[q] * fe_values.JxW(q);
+        }
+    flux = Utilities::MPI::sum(flux, comm);
+    if (scene.is_strip())
+      flux /=
+        (scene.s_max() - scene.s_min()) / problem.discretization.coarse_cells;
+    summary.flux = flux;
+
+    summary.n_cells = triangulation.n_global_active_cells();
+    summary.n_dofs  = dof_handler.n_dofs();
+    if (!reference_velocity)
+      return;
+    const ReferenceVelocity reference(reference_velocity);
+    dealii::Vector<float>   cellwise(triangulation.n_active_cells());
+    const QGauss<dim>       error_quadrature(fe.degree + 3);
+    VectorTools::integrate_difference(dof_handler,
+                                      solution,
+                                      reference,
+                                      cellwise,
+                                      error_quadrature,
+                                      VectorTools::L2_norm);
+    const double error =
+      VectorTools::compute_global_error(triangulation,
+                                        cellwise,
+                                        VectorTools::L2_norm);
+    MPIVector zero(locally_owned, locally_relevant, comm);
+    VectorTools::integrate_difference(dof_handler,
+                                      zero,
+                                      reference,
+                                      cellwise,
+                                      error_quadrature,
+                                      VectorTools::L2_norm);
+    const double norm = VectorTools::compute_global_error(triangulation,
+                                                          cellwise,
+                                                          VectorTools::L2_norm);
+    summary.reference = reference_name;
+    summary.reference_l2_error = norm > 0 ? error / norm : error;
+    summary.reference_surface_velocity =
+      reference_velocity(chute ? 0.0 : scene.s_max());
+    if (!reference_profile.points.empty())
+      {
+        summary.reference_plug_thickness = reference_profile.plug_thickness;
+        summary.reference_flux = reference_profile.flux() * (chute ? 2 : 1);
+      }
+  }
+
+  void
+  ShearFlow::Implementation::output_results(unsigned int cycle)
+  {
+    TimerOutput::Scope      t(*timer, "output");
+    const FlowPostprocessor postprocessor(law, scene, epsilon);
+    DataOut<dim>            data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(solution, "u");
+    data_out.add_data_vector(solution, postprocessor);
+    dealii::Vector<float> subdomain(triangulation.n_active_cells());
+    subdomain = static_cast<float>(triangulation.locally_owned_subdomain());
+    data_out.add_data_vector(subdomain, "subdomain");
+    data_out.build_patches(fe.degree);
+
+    const unsigned int rank    = Utilities::MPI::this_mpi_process(comm);
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+    auto               piece   = [&](unsigned int r) {
+      return "solution_" + Utilities::int_to_string(cycle, 2) + "." +
+             Utilities::int_to_string(r, 4) + ".vtu";
+    };
+    coupling::write_atomically(output.directory / piece(rank),
+                               [&](const std::filesystem::path &tmp) {
+                                 std::ofstream out(tmp);
+                                 data_out.write_vtu(out);
+                               });
+    if (rank != 0)
+      return;
+    std::vector<std::string> pieces;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      pieces.push_back(piece(r));
+    const std::string pvtu =
+      "solution_" + Utilities::int_to_string(cycle, 2) + ".pvtu";
+    coupling::write_atomically(output.directory / pvtu,
+                               [&](const std::filesystem::path &tmp) {
+                                 std::ofstream out(tmp);
+                                 data_out.write_pvtu_record(out, pieces);
+                               });
+    pvd_records.emplace_back(cycle, pvtu);
+    coupling::write_atomically(output.directory / "solution.pvd",
+                               [&](const std::filesystem::path &tmp) {
+                                 std::ofstream out(tmp);
+                                 DataOutBase::write_pvd_record(out,
+                                                               pvd_records);
+                               });
+  }
+
+  // profile.csv, profile.png (gnuplot, pngcairo), summary.json/.txt.
+  void
+  ShearFlow::Implementation::write_profile_files() const
+  {
+    const auto        &dir   = output.directory;
+    const bool         chute = problem.geometry.scene == Scene::vertical_chute;
+    std::ostringstream csv;
+    csv << std::setprecision(12) << (chute ? "x" : "z")
+        << ",u,u_reference,p,I,eta_eff,shear_rate,stress,yield_stress\n";
+    for (const auto &pt : summary.profile)
+      csv << pt.s << ',' << pt.u << ',' << pt.u_reference << ',' << pt.pressure
+          << ',' << pt.I << ',' << pt.viscosity << ',' << pt.shear_rate << ','
+          << pt.stress << ',' << pt.yield_stress << '\n';
+    coupling::write_text_atomically(dir / "profile.csv", csv.str());
+    coupling::write_text_atomically(dir / "summary.json", summary.to_json());
+    coupling::write_text_atomically(dir / "summary.txt", summary.to_text());
+
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,650 font 'sans,12'\n"
+       << "set output 'profile.png.tmp'\n"
+       << "set datafile separator ','\n"
+       << "set grid\nset key left top\n"
+       << "set title '" << scene_name(summary.scene) << ", " << summary.rheology
+       << "'\n";
+    const std::string fe_cols  = chute ? "1:2" : "2:1";
+    const std::string ref_cols = chute ? "1:3" : "3:1";
+    gp << (chute ? "set xlabel 'x [m]'\nset ylabel 'u [m/s]'\n" :
+                   "set xlabel 'u [m/s]'\nset ylabel 'z [m]'\n")
+       << "plot 'profile.csv' skip 1 using " << fe_cols
+       << " with lines lw 3 lc rgb '#1f77b4' title 'finite elements'";
+    if (!summary.reference.empty())
+      gp << ", '' skip 1 using " << ref_cols
+         << " with lines lw 2 dt 2 lc rgb '#d62728' title 'reference: "
+         << summary.reference << "'";
+    gp << "\n";
+    coupling::write_text_atomically(dir / "profile.gp", gp.str());
+    const std::string command = "cd '" + dir.string() +
+                                "' && gnuplot profile.gp > /dev/null 2>&1 && "
+                                "mv -f profile.png.tmp profile.png";
+    if (std::system(command.c_str()) != 0)
+      std::cerr << "cohflow: warning: gnuplot failed; no profile.png"
+                << std::endl;
+  }
+
+  // Cases with no steady state or an ill-posed flow curve are reported
+  // before any work; returns the diagnosis ("" when all is well).
+  std::string
+  ShearFlow::Implementation::pre_check()
+  {
+    std::string notes;
+    if (reference_profile.no_steady_flow)
+      return "no steady flow at this angle/width: the driving stress exceeds "
+             "tau(I) for every I at some depth (tan(theta) >= mu2 or "
+             "m W >= mu2).";
+    // Flow curve along the sheared part of the reference profile.
+    for (const auto &pt : reference_profile.points)
+      if (!pt.plug && pt.pressure > 0)
+        {
+          const auto check =
+            law.check_flow_curve(pt.pressure, 1e-5, std::max(1e-4, 4 * pt.I));
+          if (!check.monotone)
+            {
+              notes = check.message() +
+                      " (first met at p = " + std::to_string(pt.pressure) +
+                      " Pa). ";
+              break;
+            }
+        }
+    if (reference_profile.multiple_roots)
+      notes += "several inertial numbers balance the stress at some depth. ";
+    return notes;
+  }
+
+  FlowSummary
+  ShearFlow::Implementation::run(const OutputSettings &out)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    output           = out;
+    const bool root  = Utilities::MPI::this_mpi_process(comm) == 0;
+    pcout.set_condition(root && !output.quiet);
+    timer             = std::make_unique<TimerOutput>(comm,
+                                          pcout,
+                                          TimerOutput::summary,
+                                          TimerOutput::wall_times);
+    summary           = FlowSummary();
+    summary.scene     = problem.geometry.scene;
+    summary.rheology  = law.name();
+    summary.n_ranks   = Utilities::MPI::n_mpi_processes(comm);
+    summary.epsilon   = problem.solver.regularization;
+    summary.diagnosis = pre_check();
+
+    make_grid();
+    setup_system();
+    pcout << scene_name(summary.scene) << " (" << law.name()
+          << "): " << dof_handler.n_dofs() << " DoFs on " << summary.n_ranks
+          << " rank(s)" << std::endl;
+    if (reference_profile.no_steady_flow)
+      {
+        summary.converged = false;
+        process_solution();
+        summary.wall_time = seconds_since(start);
+        if (root && output.write_files)
+          write_profile_files();
+        pcout << summary.to_text();
+        return summary;
+      }
+
+    const auto &s      = problem.solver;
+    const auto  solve0 = std::chrono::steady_clock::now();
+    bool        ok     = true;
+    // Continuation in epsilon: each stage starts from the previous one.
+    for (int k = s.continuation_steps; k >= 0; --k)
+      {
+        epsilon         = s.regularization * std::pow(s.continuation_factor, k);
+        const bool last = k == 0;
+        ok =
+          nonlinear_solve(k == int(s.continuation_steps) ? s.picard_iterations :
+                                                           0,
+                          last ? s.tolerance : std::max(s.tolerance, 1e-6));
+      }
+    summary.converged = ok;
+    process_solution();
+    if (output.write_files)
+      output_results(0);
+    summary.cycles.emplace_back(summary.n_dofs, summary.reference_l2_error);
+
+    for (unsigned int cycle = 1;
+         cycle <= problem.discretization.adaptive_cycles;
+         ++cycle)
+      {
+        refine_mesh();
+        pcout << "  cycle " << cycle << ": " << dof_handler.n_dofs() << " DoFs"
+              << std::endl;
+        summary.converged = nonlinear_solve(0, s.tolerance);
+        process_solution();
+        if (output.write_files)
+          output_results(cycle);
+        summary.cycles.emplace_back(summary.n_dofs, summary.reference_l2_error);
+      }
+    summary.nonlinear_solve_time = seconds_since(solve0);
+    summary.ic_clamped_points    = clamped_points;
+    if (!summary.converged)
+      summary.diagnosis +=
+        "Newton did not reach |R|/|F| <= " + std::to_string(s.tolerance) +
+        " (reached " + std::to_string(summary.final_residual) + "). ";
+    if (!summary.flowing)
+      summary.diagnosis += "no flow: the stress is below the yield stress "
+                           "through the whole layer (plug thicker than the "
+                           "layer; below the cohesive h_stop). ";
+    if (clamped_points > 0)
+      summary.diagnosis += "Ic was clamped below 1 at " +
+                           std::to_string(clamped_points) +
+                           " quadrature points. ";
+    while (!summary.diagnosis.empty() && summary.diagnosis.back() == ' ')
+      summary.diagnosis.pop_back();
+    summary.wall_time = seconds_since(start);
+    if (root && output.write_files)
+      write_profile_files();
+    pcout << summary.to_text();
+    return summary;
+  }
+
+  ShearFlow::ShearFlow(const FlowProblem        &problem,
+                       const coupling::Rheology &law,
+                       MPI_Comm                  communicator)
+    : impl(std::make_unique<Implementation>(problem, law, communicator))
+  {}
+
+  ShearFlow::~ShearFlow() = default;
+
+  void
+  ShearFlow::set_reference(const std::string            &name,
+                           std::function<double(double)> velocity)
+  {
+    impl->set_reference(name, std::move(velocity));
+  }
+
+  FlowSummary
+  ShearFlow::run(const OutputSettings &output)
+  {
+    return impl->run(output);
+  }
+} // namespace cohflow::continuum
