@@ -18,7 +18,7 @@ function(cohflow_unit_tests name dir)
   if(ARGN)
     target_link_libraries(${name} ${ARGN} GTest::gtest_main)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 endfunction()
 
 cohflow_unit_tests(test_dem dem cohflow_dem)
@@ -35,7 +35,11 @@ target_compile_definitions(test_app PRIVATE
 deal_ii_setup_target(test_app)
 target_link_libraries(test_app cohflow_app GTest::gtest)
 add_dependencies(test_app cohflow)
-gtest_discover_tests(test_app PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_app TEST_FILTER "-Stability.*"
+  PROPERTIES LABELS unit TIMEOUT 300 DISCOVERY_TIMEOUT 60)
+# Numerical hard cases of the continuum solver (tests/continuum/stability_test.cc).
+gtest_discover_tests(test_app TEST_FILTER "Stability.*"
+  PROPERTIES LABELS stability TIMEOUT 300 DISCOVERY_TIMEOUT 60)
 
 # Layering: dem/ and coupling/ include no deal.II and nothing above them.
 add_test(NAME layering
@@ -51,3 +55,8 @@ if(CLANG_FORMAT)
 endif()
 
 add_subdirectory(regression)
+
+# The driver's rank-0 checks and broadcasts, on 2 ranks.
+add_test(NAME mpi.driver
+  COMMAND ${COHFLOW_MPIEXEC} -np 2 $<TARGET_FILE:test_app> --gtest_filter=DriverTest.*)
+set_tests_properties(mpi.driver PROPERTIES LABELS "mpi;unit" PROCESSORS 2 TIMEOUT 120)

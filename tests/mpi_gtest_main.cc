@@ -1,5 +1,5 @@
 // GoogleTest main for tests that use deal.II: MPI is initialized once, as
-// in `cohflow` itself; only rank 0 prints.
+// in `cohflow` itself. Every rank reports, so a failure on any rank shows.
 #include <deal.II/base/mpi.h>
 
 #include <gtest/gtest.h>
@@ -9,10 +9,5 @@ main(int argc, char **argv)
 {
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   ::testing::InitGoogleTest(&argc, argv);
-  if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
-    {
-      auto &listeners = ::testing::UnitTest::GetInstance()->listeners();
-      delete listeners.Release(listeners.default_result_printer());
-    }
   return RUN_ALL_TESTS();
 }

@@ -2,6 +2,7 @@
 // --print-parameters, exercised with a small verb defined here (the real
 // verbs have their own regression cases through the `cohflow` binary).
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/base/patterns.h>
 
 #include <driver.h>
@@ -15,6 +16,29 @@ using namespace cohflow::apps;
 
 namespace
 {
+  bool
+  is_root()
+  {
+    return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+  }
+
+  // Under mpirun all ranks share rank 0's scratch directory.
+  fs::path
+  scratch_dir()
+  {
+    const std::string name =
+      "cohflow_driver_" + std::to_string(getpid()) + "_" +
+      ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    return fs::temp_directory_path() /
+           dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, name, 0);
+  }
+
+  void
+  barrier()
+  {
+    MPI_Barrier(MPI_COMM_WORLD);
+  }
+
   // Declares one subsection like a real verb and writes one result file.
   class ProbeVerb : public Verb
   {
@@ -37,14 +61,16 @@ namespace
                         "100",
                         dealii::Patterns::Integer(10, 1000000),
                         "Number of disks.");
-      prm.declare_entry("Minimum diameter",
-                        "1",
-                        dealii::Patterns::Double(0, dealii::Patterns::Double::max_double_value),
-                        "Smallest diameter.");
-      prm.declare_entry("Maximum diameter",
-                        "10",
-                        dealii::Patterns::Double(0, dealii::Patterns::Double::max_double_value),
-                        "Largest diameter.");
+      prm.declare_entry(
+        "Minimum diameter",
+        "1",
+        dealii::Patterns::Double(0, dealii::Patterns::Double::max_double_value),
+        "Smallest diameter.");
+      prm.declare_entry(
+        "Maximum diameter",
+        "10",
+        dealii::Patterns::Double(0, dealii::Patterns::Double::max_double_value),
+        "Largest diameter.");
       prm.leave_subsection();
     }
     void
@@ -65,7 +91,8 @@ namespace
     run(const RunContext &context) override
     {
       ++n_runs;
-      std::ofstream(context.output.file("result.txt")) << n_disks << "\n";
+      if (is_root())
+        std::ofstream(context.output.file("result.txt")) << n_disks << "\n";
       return 0;
     }
 
@@ -76,27 +103,33 @@ namespace
 
   struct DriverTest : ::testing::Test
   {
-    fs::path dir = fs::temp_directory_path() /
-                   ("cohflow_driver_" + std::to_string(getpid()) + "_" +
-                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::path dir = scratch_dir();
 
     void
     SetUp() override
     {
-      fs::remove_all(dir);
-      fs::create_directories(dir);
+      if (is_root())
+        {
+          fs::remove_all(dir);
+          fs::create_directories(dir);
+        }
+      barrier();
     }
     void
     TearDown() override
     {
-      fs::remove_all(dir);
+      barrier();
+      if (is_root())
+        fs::remove_all(dir);
     }
 
     fs::path
     write_prm(const std::string &body)
     {
       const fs::path file = dir / "scene.prm";
-      std::ofstream(file) << body;
+      if (is_root())
+        std::ofstream(file) << body;
+      barrier();
       return file;
     }
 
@@ -112,6 +145,7 @@ namespace
       ::testing::internal::CaptureStderr();
       const int code = drive(verb, options);
       messages       = ::testing::internal::GetCapturedStderr();
+      barrier(); // rank 0 has written everything it will write
       return code;
     }
 
@@ -133,11 +167,16 @@ TEST_F(DriverTest, GoodFileRunsAndRecordsParameters)
   EXPECT_EQ(verb.n_runs, 1);
   EXPECT_EQ(verb.n_disks, 200);
   EXPECT_TRUE(fs::exists(dir / "out" / "result.txt"));
-  std::ifstream      used(dir / "out" / "parameters.prm");
-  const std::string  text{std::istreambuf_iterator<char>(used), {}};
+  std::ifstream     used(dir / "out" / "parameters.prm");
+  const std::string text{std::istreambuf_iterator<char>(used), {}};
   EXPECT_NE(text.find("Number of disks"), std::string::npos);
   EXPECT_NE(text.find("200"), std::string::npos);
 }
+
+// Messages are printed by rank 0 only; other ranks check exit codes and files.
+#define EXPECT_MESSAGE(text) \
+  if (is_root())             \
+  EXPECT_NE(messages.find(text), std::string::npos) << messages
 
 TEST_F(DriverTest, TypoNamesFileLineAndEntry)
 {
@@ -146,11 +185,10 @@ TEST_F(DriverTest, TypoNamesFileLineAndEntry)
                              "  set Minimum diamter  = 1\n"
                              "end\n");
   EXPECT_EQ(drive_probe(prm), 2);
-  EXPECT_NE(messages.find(prm.string()), std::string::npos) << messages;
-  EXPECT_NE(messages.find("Line <3>"), std::string::npos) << messages;
-  EXPECT_NE(messages.find("Minimum diamter"), std::string::npos) << messages;
-  EXPECT_NE(messages.find("subsection 'Sample'"), std::string::npos)
-    << messages;
+  EXPECT_MESSAGE(prm.string());
+  EXPECT_MESSAGE("Line <3>");
+  EXPECT_MESSAGE("Minimum diamter");
+  EXPECT_MESSAGE("subsection 'Sample'");
   EXPECT_EQ(verb.n_runs, 0);
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
@@ -161,10 +199,9 @@ TEST_F(DriverTest, WrongTypeNamesEntryAndPattern)
                              "  set Number of disks  = many\n"
                              "end\n");
   EXPECT_EQ(drive_probe(prm), 2);
-  EXPECT_NE(messages.find("Line <2>"), std::string::npos) << messages;
-  EXPECT_NE(messages.find("Number of disks"), std::string::npos) << messages;
-  EXPECT_NE(messages.find("Integer range 10...1000000"), std::string::npos)
-    << messages;
+  EXPECT_MESSAGE("Line <2>");
+  EXPECT_MESSAGE("Number of disks");
+  EXPECT_MESSAGE("Integer range 10...1000000");
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
@@ -175,9 +212,8 @@ TEST_F(DriverTest, OutOfRangeSaysWhatIsAllowed)
                              "  set Number of disks  = 5\n"
                              "end\n");
   EXPECT_EQ(drive_probe(prm), 2);
-  EXPECT_NE(messages.find("Line <3>"), std::string::npos) << messages;
-  EXPECT_NE(messages.find("Integer range 10...1000000"), std::string::npos)
-    << messages;
+  EXPECT_MESSAGE("Line <3>");
+  EXPECT_MESSAGE("Integer range 10...1000000");
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
@@ -189,12 +225,9 @@ TEST_F(DriverTest, InconsistentValuesAreLocatedAtParseTime)
                              "  set Maximum diameter = 1.5\n"
                              "end\n");
   EXPECT_EQ(drive_probe(prm), 2);
-  EXPECT_NE(messages.find(prm.string() + ":4"), std::string::npos)
-    << messages;
-  EXPECT_NE(messages.find("'Sample/Maximum diameter'"), std::string::npos)
-    << messages;
-  EXPECT_NE(messages.find("must be >= Minimum diameter"), std::string::npos)
-    << messages;
+  EXPECT_MESSAGE(prm.string() + ":4");
+  EXPECT_MESSAGE("'Sample/Maximum diameter'");
+  EXPECT_MESSAGE("must be >= Minimum diameter");
   EXPECT_EQ(verb.n_runs, 0);
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
@@ -202,7 +235,7 @@ TEST_F(DriverTest, InconsistentValuesAreLocatedAtParseTime)
 TEST_F(DriverTest, MissingFileIsRefused)
 {
   EXPECT_EQ(drive_probe(dir / "nowhere.prm"), 2);
-  EXPECT_NE(messages.find("does not exist"), std::string::npos) << messages;
+  EXPECT_MESSAGE("does not exist");
 }
 
 TEST_F(DriverTest, ExistingResultsNeedForce)
@@ -210,7 +243,7 @@ TEST_F(DriverTest, ExistingResultsNeedForce)
   const auto prm = write_prm(good);
   ASSERT_EQ(drive_probe(prm), 0);
   EXPECT_EQ(drive_probe(prm), 2);
-  EXPECT_NE(messages.find("--force"), std::string::npos) << messages;
+  EXPECT_MESSAGE("--force");
   EXPECT_EQ(verb.n_runs, 1);
   EXPECT_EQ(drive_probe(prm, /*force=*/true), 0);
   EXPECT_EQ(verb.n_runs, 2);
@@ -223,12 +256,17 @@ TEST_F(DriverTest, PrintParametersDocumentsEveryEntry)
   ::testing::internal::CaptureStdout();
   EXPECT_EQ(drive(verb, options), 0);
   const std::string text = ::testing::internal::GetCapturedStdout();
-  EXPECT_NE(text.find("subsection Sample"), std::string::npos) << text;
-  EXPECT_NE(text.find("# Smallest diameter."), std::string::npos) << text;
-  EXPECT_NE(text.find("# Allowed: [Integer range 10...1000000 (inclusive)]"),
-            std::string::npos)
-    << text;
-  EXPECT_NE(text.find("set Number of disks = 100"), std::string::npos) << text;
+  if (is_root()) // only rank 0 prints
+    {
+      EXPECT_NE(text.find("subsection Sample"), std::string::npos) << text;
+      EXPECT_NE(text.find("# Smallest diameter."), std::string::npos) << text;
+      EXPECT_NE(text.find(
+                  "# Allowed: [Integer range 10...1000000 (inclusive)]"),
+                std::string::npos)
+        << text;
+      EXPECT_NE(text.find("set Number of disks = 100"), std::string::npos)
+        << text;
+    }
   EXPECT_EQ(verb.n_runs, 0);
 
   // The printed file is itself a valid parameter file.

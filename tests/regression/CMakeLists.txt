@@ -31,7 +31,7 @@ function(cohflow_regression name)
     list(APPEND labels mpi)
   endif()
   set_tests_properties(regression.${name} PROPERTIES LABELS "${labels}"
-    PROCESSORS ${R_RANKS})
+    PROCESSORS ${R_RANKS} TIMEOUT 600)
 endfunction()
 
 file(GLOB case_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cmake)
