@@ -16,6 +16,13 @@ if(NOT CMAKE_BUILD_TYPE MATCHES "^(Release|Debug)$")
     "into Debug silently).")
 endif()
 
+# deal_ii_initialize_cached_variables() leaves CMAKE_CXX_FLAGS_RELEASE empty
+# and deal.II's own flags reach only targets passed to deal_ii_setup_target:
+# without this, the deal.II-free libraries (dem, coupling), their tests and
+# benchmarks would build at -O0 in a Release build.
+add_compile_options("$<$<AND:$<CONFIG:Release>,$<COMPILE_LANGUAGE:CXX>>:-O3>")
+add_compile_definitions("$<$<CONFIG:Release>:NDEBUG>")
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
