@@ -97,10 +97,12 @@ namespace cohflow::dem
     if (!(settings.time_step > 0) || !(settings.tolerance > 0) ||
         settings.max_sweeps == 0 || settings.friction < 0 ||
         !(settings.neighbour_margin > settings.contact_alert) ||
-        settings.contact_alert < 0)
+        settings.contact_alert < 0 || !(settings.relaxation > 0) ||
+        !(settings.relaxation < 2))
       throw std::invalid_argument(
         "SolverSettings: need time_step > 0, tolerance > 0, max_sweeps > 0, "
-        "friction >= 0 and neighbour_margin > contact_alert >= 0");
+        "friction >= 0, neighbour_margin > contact_alert >= 0 and "
+        "relaxation in (0, 2)");
   }
 
   // ---------------------------------------------------------------- bodies
@@ -516,8 +518,10 @@ namespace cohflow::dem
   ContactDynamics::sweep(bool forward)
   {
     SweepResult  result;
-    const double mu = settings_.friction;
-    const auto   n  = static_cast<std::ptrdiff_t>(n_contacts());
+    const double mu    = settings_.friction;
+    const double omega = settings_.relaxation;
+    const bool   relax = omega != 1.0;
+    const auto   n     = static_cast<std::ptrdiff_t>(n_contacts());
     for (std::ptrdiff_t s = 0; s < n; ++s)
       {
         const std::size_t k = forward ? s : n - 1 - s;
@@ -545,6 +549,12 @@ namespace cohflow::dem
         else
           r = contact_.general[k] ? solve_general_contact(q_n, q_t, w, mu) :
                                     solve_diagonal_contact(q_n, q_t, w, mu);
+        if (relax)
+          {
+            const double c = adhesion ? contact_.cohesion[k] : 0.0;
+            r              = project_on_cone(
+              {r_n + omega * (r.n - r_n), r_t + omega * (r.t - r_t)}, mu, c);
+          }
         const double dr_n = r.n - r_n, dr_t = r.t - r_t;
         if (dr_n != 0 || dr_t != 0)
           {
@@ -784,8 +794,8 @@ namespace cohflow::dem
   ContactDynamics::save_state(std::ostream &out) const
   {
     auto &self = const_cast<ContactDynamics &>(*this);
-    binary::write_tag(out, "cohflow::dem::ContactDynamics v1");
-    binary::write(out, settings_);
+    binary::write_tag(out, "cohflow::dem::ContactDynamics v2");
+    binary::write_struct(out, settings_);
     binary::write(out, adhesion_on_);
     binary::write(out, chi_);
     binary::write(out, adhesion_gap_tolerance_);
@@ -794,8 +804,8 @@ namespace cohflow::dem
     binary::write(out, gravity_.y());
     binary::write(out, time_);
     binary::write(out, pairs_valid_);
-    binary::write(out, last_step_);
-    binary::write(out, summary_);
+    binary::write_struct(out, last_step_);
+    binary::write_struct(out, summary_);
     const auto put = [&](auto &v) { binary::write(out, v); };
     self.body_.for_each(put);
     self.disk_.for_each(put);
@@ -807,8 +817,8 @@ namespace cohflow::dem
   void
   ContactDynamics::load_state(std::istream &in)
   {
-    binary::expect_tag(in, "cohflow::dem::ContactDynamics v1");
-    binary::read(in, settings_);
+    binary::expect_tag(in, "cohflow::dem::ContactDynamics v2");
+    binary::read_struct(in, settings_);
     binary::read(in, adhesion_on_);
     binary::read(in, chi_);
     binary::read(in, adhesion_gap_tolerance_);
@@ -819,8 +829,8 @@ namespace cohflow::dem
     gravity_ = {gx, gy};
     binary::read(in, time_);
     binary::read(in, pairs_valid_);
-    binary::read(in, last_step_);
-    binary::read(in, summary_);
+    binary::read_struct(in, last_step_);
+    binary::read_struct(in, summary_);
     const auto get = [&](auto &v) { binary::read(in, v); };
     body_.for_each(get);
     disk_.for_each(get);

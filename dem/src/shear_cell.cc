@@ -139,6 +139,7 @@ namespace cohflow::dem
       s.tolerance            = p.tolerance;
       s.max_sweeps           = p.max_sweeps;
       s.alternate_directions = p.alternate_sweep_directions;
+      s.relaxation           = p.relaxation;
       s.neighbour_margin     = p.neighbour_margin;
       s.contact_alert        = p.contact_alert;
       s.periodic_width       = width;
@@ -165,6 +166,9 @@ namespace cohflow::dem
             "strain per step time_step * I must be < 0.01");
     require(tolerance > 0, "tolerance", "must be > 0");
     require(max_sweeps >= 1, "max_sweeps", "must be >= 1");
+    require(relaxation > 0 && relaxation < 2,
+            "relaxation",
+            "must be in (0, 2)");
     require(contact_alert >= 0, "contact_alert", "must be >= 0");
     require(neighbour_margin > contact_alert,
             "neighbour_margin",
@@ -415,7 +419,7 @@ namespace cohflow::dem
 
   namespace
   {
-    const char *const checkpoint_tag = "cohflow::dem::ShearCell v1";
+    const char *const checkpoint_tag = "cohflow::dem::ShearCell v2";
 
     /// The fields a resumed run must share with the one that wrote the
     /// checkpoint.
@@ -436,7 +440,6 @@ namespace cohflow::dem
       same("adhesion_index", now.adhesion_index, saved.adhesion_index);
       same("top_wall_mass", now.top_wall_mass, saved.top_wall_mass);
       same("time_step", now.time_step, saved.time_step);
-      same("tolerance", now.tolerance, saved.tolerance);
       same("width_over_height", now.width_over_height, saved.width_over_height);
     }
   } // namespace
@@ -447,7 +450,7 @@ namespace cohflow::dem
     if (!prepared_)
       throw std::logic_error("ShearCell::save_state before prepare()");
     binary::write_tag(out, checkpoint_tag);
-    binary::write(out, parameters_);
+    binary::write_struct(out, parameters_);
     std::ostringstream rng_text;
     rng_text << rng_;
     binary::write(out, rng_text.str());
@@ -457,7 +460,7 @@ namespace cohflow::dem
     binary::write(out, bottom_wall_);
     binary::write(out, top_wall_);
     binary::write(out, n_records_);
-    binary::write(out, compaction_summary_);
+    binary::write_struct(out, compaction_summary_);
     engine_.save_state(out);
     binary::write_tag(out, "end ShearCell");
     if (!out)
@@ -469,7 +472,7 @@ namespace cohflow::dem
   {
     binary::expect_tag(in, checkpoint_tag);
     ShearCellParameters saved;
-    binary::read(in, saved);
+    binary::read_struct(in, saved);
     check_same_physics(parameters_, saved);
     std::string rng_text;
     binary::read(in, rng_text);
@@ -483,11 +486,16 @@ namespace cohflow::dem
     binary::read(in, bottom_wall_);
     binary::read(in, top_wall_);
     binary::read(in, n_records_);
-    binary::read(in, compaction_summary_);
+    binary::read_struct(in, compaction_summary_);
     engine_.load_state(in);
     binary::expect_tag(in, "end ShearCell");
-    // The saved run's numerics stay; the budget may be raised on resume.
+    // The solver controls are this run's (the same values continue
+    // bit-identically; other values are for studies of their effect).
+    engine_.settings().tolerance  = parameters_.tolerance;
     engine_.settings().max_sweeps = parameters_.max_sweeps;
+    engine_.settings().alternate_directions =
+      parameters_.alternate_sweep_directions;
+    engine_.settings().relaxation = parameters_.relaxation;
     prepared_                     = true;
   }
 } // namespace cohflow::dem

@@ -170,3 +170,25 @@ TEST(LocalSolver, ZeroAdhesionIsBitIdenticalToTheStandardLaw)
         EXPECT_EQ(c.t, d.t);
       }
 }
+
+TEST(LocalSolver, ConeProjectionIsTheClosestAdmissibleImpulse)
+{
+  const double c = 0.2;
+  // Inside: unchanged.
+  const auto inside = project_on_cone({1.0, 0.3}, mu, c);
+  EXPECT_EQ(inside.n, 1.0);
+  EXPECT_EQ(inside.t, 0.3);
+  // Polar cone (mu |r_t| <= -(r_n + c)): the apex.
+  const auto apex = project_on_cone({-2.0, 0.5}, mu, c);
+  EXPECT_NEAR(apex.n, -c, tight);
+  EXPECT_NEAR(apex.t, 0.0, tight);
+  // Outside on either side: on the edge, and the correction is normal to it.
+  for (const double sign : {1.0, -1.0})
+    {
+      const LocalImpulse r{0.5, 2.0 * sign};
+      const auto         p = project_on_cone(r, mu, c);
+      EXPECT_NEAR(std::abs(p.t), mu * (p.n + c), tight);
+      // (r - p) . edge direction (1, s mu) = 0.
+      EXPECT_NEAR((r.n - p.n) + sign * mu * (r.t - p.t), 0.0, tight);
+    }
+}

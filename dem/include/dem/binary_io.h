@@ -32,6 +32,28 @@ namespace cohflow::dem::binary
       throw std::runtime_error("checkpoint: unexpected end of data");
   }
 
+  /// A whole struct, preceded by its size so that a checkpoint of a build
+  /// with another layout is refused instead of misread.
+  template <typename T>
+  void
+  write_struct(std::ostream &out, const T &value)
+  {
+    write(out, static_cast<std::uint32_t>(sizeof(T)));
+    write(out, value);
+  }
+
+  template <typename T>
+  void
+  read_struct(std::istream &in, T &value)
+  {
+    std::uint32_t size = 0;
+    read(in, size);
+    if (size != sizeof(T))
+      throw std::runtime_error(
+        "checkpoint: written by a build with another data layout");
+    read(in, value);
+  }
+
   template <typename T>
   void
   write(std::ostream &out, const std::vector<T> &values)

@@ -45,6 +45,9 @@ namespace cohflow::dem
     unsigned int max_sweeps        = 2000;
     /// Alternate forward and backward sweeps (symmetric Gauss–Seidel).
     bool alternate_directions = false;
+    /// Over-relaxation of each local update, projected back onto the
+    /// Coulomb cone; 1 is plain NLGS.
+    double relaxation = 1.0;
     /// Verlet margin: pairs closer than this (gap) are kept; the list is
     /// rebuilt when a disk has moved more than half of it.
     double neighbour_margin = 0.2;

@@ -86,6 +86,20 @@ namespace cohflow::dem
     return {-q_n / w.nn, 0};
   }
 
+  /// Closest admissible impulse in the (shifted) Coulomb cone
+  /// r_n >= -c, |r_t| <= mu (r_n + c), for over-relaxed iterations.
+  inline LocalImpulse
+  project_on_cone(const LocalImpulse r, const double mu, const double c)
+  {
+    const double x_n = r.n + c, abs_t = std::abs(r.t);
+    if (abs_t <= mu * x_n)
+      return r; // inside
+    if (mu * abs_t <= -x_n)
+      return {-c, 0.0}; // in the polar cone: the apex
+    const double along = (x_n + mu * abs_t) / (1 + mu * mu);
+    return {along - c, (r.t >= 0 ? mu : -mu) * along};
+  }
+
   /// The adhesive law by graph shift: solve the standard law for r' = r + c
   /// with q' = q - c W e_n, then r = r' - c. With c = 0 every operation is
   /// exact, so the result equals the non-adhesive solver bit for bit.

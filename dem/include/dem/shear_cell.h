@@ -55,8 +55,11 @@ namespace cohflow::dem
     double       tolerance  = 1e-4; ///< NLGS, see SolverSettings
     unsigned int max_sweeps = 2000; ///< NLGS budget per step
     bool         alternate_sweep_directions = false;
-    double       neighbour_margin           = 0.1;
-    double       contact_alert              = 0.02;
+    /// NLGS over-relaxation in (0, 2), projected on the cone; 1 is plain
+    /// NLGS (docs/performance.md: 1.4 halves the sweeps per step).
+    double relaxation       = 1.0;
+    double neighbour_margin = 0.1;
+    double contact_alert    = 0.02;
     /// A pair is "in contact" for adhesion when its mid-step gap is below
     /// this; separated pairs feel nothing.
     double adhesion_gap_tolerance = 1e-4;
@@ -238,8 +241,11 @@ namespace cohflow::dem
 
     // --- checkpoint
     /// Binary state of a prepared cell; a cell built with the same
-    /// physical parameters and loaded with it continues bit-identically
-    /// (the run length, record interval and budget may differ).
+    /// parameters and loaded with it continues bit-identically. The run
+    /// length, record interval and the NLGS controls (tolerance,
+    /// max_sweeps, alternate_sweep_directions) are taken from the loading
+    /// cell's parameters, so a study can vary them from one state; so is
+    /// the relaxation.
     void
     save_state(std::ostream &out) const;
     /// Throws std::runtime_error for a foreign or corrupt checkpoint or one
