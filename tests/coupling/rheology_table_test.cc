@@ -1,0 +1,254 @@
+#include <coupling/hdf5.h>
+#include <coupling/rheology_table.h>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using namespace cohflow::coupling;
+
+namespace
+{
+  fs::path
+  scratch(const std::string &name)
+  {
+    const fs::path dir =
+      fs::temp_directory_path() / ("cohflow_table_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    return dir / name;
+  }
+
+  RunRecord
+  run(std::size_t i, std::size_t j, std::size_t r, CellStatus status)
+  {
+    RunRecord x;
+    x.key                    = {i, j, r};
+    x.target_inertial_number = 0.01 * (i + 1);
+    x.target_adhesion_index  = 5.0 * j;
+    x.seed                   = 100 + 7 * i + j + r;
+    x.status                 = status;
+    x.wall_seconds           = 1.5;
+    if (status == CellStatus::failed)
+      {
+        x.reason = "NLGS diverged";
+        return x;
+      }
+    x.steady_records = 40 + i;
+    for (const auto &q : measured_quantities())
+      x.values[q] = {0.3 + 0.01 * i + 0.001 * j + 0.1 * r,
+                     0.05,
+                     0.004 + 1e-4 * r};
+    return x;
+  }
+
+  /// 2 I x 2 eta x 2 replicas, one cell not run, one failed.
+  RheologyTable
+  sample_table()
+  {
+    RheologyTable t({0.01, 0.1}, {0, 10}, 2);
+    t.provenance.campaign_parameters =
+      "subsection Campaign\n  set Replicas = 2\nend\n";
+    t.provenance.code_version = "0.1.0";
+    t.provenance.git_revision = "abc123";
+    t.provenance.created      = "2026-12-13T00:00:00Z";
+    t.provenance.base_seed    = 100;
+    t.add_run(run(0, 0, 0, CellStatus::ok));
+    t.add_run(run(0, 0, 1, CellStatus::ok));
+    t.add_run(run(1, 0, 0, CellStatus::not_converged));
+    t.add_run(run(1, 0, 1, CellStatus::ok));
+    t.add_run(run(0, 1, 0, CellStatus::shear_band));
+    t.add_run(run(0, 1, 1, CellStatus::failed));
+    t.add_run(run(1, 1, 1, CellStatus::ok)); // (1, 1, 0) not run
+    t.set_cohesion(
+      {{0, 0.1, 0.01}, {0.2, 0.1, 0.01}, {0.0, 0.1, 0.02}, {0.1, 0.2, 0.03}});
+    t.set_fits({{"mu_of_I",
+                 true,
+                 "converged",
+                 {{"mu1", 0.29, 0.01}, {"I0", 0.19, 0.02}},
+                 1.1,
+                 12}});
+    return t;
+  }
+
+  std::string
+  read_text(const fs::path &path)
+  {
+    std::ifstream      in(path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+} // namespace
+
+TEST(RheologyTable, AggregatesReplicasAndStatus)
+{
+  const RheologyTable t = sample_table();
+  const PointValues   p = t.point(0, 0);
+  EXPECT_EQ(p.status, CellStatus::ok);
+  EXPECT_EQ(p.n_replicas_used, 2u);
+  EXPECT_EQ(p.n_samples, 80u);
+  // Mean of the replica means; independent replicas: se = sqrt(sum se^2)/n.
+  EXPECT_DOUBLE_EQ(p.fields.at("q_over_p").mean, 0.35);
+  EXPECT_DOUBLE_EQ(p.fields.at("q_over_p").standard_error,
+                   std::sqrt(0.004 * 0.004 + 0.0041 * 0.0041) / 2);
+  EXPECT_EQ(t.point(1, 0).status, CellStatus::not_converged);
+  // The worst replica decides; the failed one contributes no values.
+  EXPECT_EQ(t.point(0, 1).status, CellStatus::failed);
+  EXPECT_EQ(t.point(0, 1).n_replicas_used, 1u);
+  EXPECT_EQ(t.point(1, 1).status, CellStatus::not_run);
+  EXPECT_DOUBLE_EQ(t.point(1, 0).fields.at("c_over_p").mean, 0.0);
+}
+
+TEST(RheologyTable, RefusesDuplicateAndOutOfGridRuns)
+{
+  RheologyTable t = sample_table();
+  EXPECT_THROW(t.add_run(run(0, 0, 0, CellStatus::ok)), std::invalid_argument);
+  EXPECT_THROW(t.add_run(run(2, 0, 0, CellStatus::ok)), std::invalid_argument);
+  EXPECT_THROW(t.add_run(run(0, 0, 2, CellStatus::ok)), std::invalid_argument);
+  EXPECT_EQ(t.runs().size(), 7u);
+  EXPECT_THROW(RheologyTable({0.1, 0.01}, {0}, 1), std::invalid_argument);
+  EXPECT_THROW(RheologyTable({0.1}, {0}, 0), std::invalid_argument);
+}
+
+TEST(RheologyTable, WriteReadRoundTrip)
+{
+  const fs::path      path = scratch("round_trip.h5");
+  const RheologyTable t    = sample_table();
+  write_table(path, t);
+  const RheologyTable back = read_table(path);
+  EXPECT_TRUE(back.same_results(t));
+  EXPECT_EQ(back.inertial_numbers(), t.inertial_numbers());
+  ASSERT_EQ(back.runs().size(), t.runs().size());
+  for (std::size_t k = 0; k < t.runs().size(); ++k) // order of addition kept
+    {
+      EXPECT_TRUE(back.runs()[k].same_result(t.runs()[k]));
+      EXPECT_EQ(back.runs()[k].wall_seconds, t.runs()[k].wall_seconds);
+    }
+  EXPECT_EQ(back.runs()[5].reason, "NLGS diverged");
+  EXPECT_EQ(back.provenance.campaign_parameters,
+            t.provenance.campaign_parameters);
+  EXPECT_EQ(back.provenance.git_revision, "abc123");
+  EXPECT_EQ(back.provenance.base_seed, 100u);
+  EXPECT_FALSE(back.provenance.modified.empty());
+  const auto fit = back.fit("mu_of_I");
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_EQ(fit->parameters.size(), 2u);
+  EXPECT_EQ(fit->parameters[1].name, "I0");
+  EXPECT_DOUBLE_EQ(fit->parameters[1].error, 0.02);
+  EXPECT_EQ(fit->n_points, 12u);
+  // The per-point datasets are written for readers other than this class.
+  const auto file   = hdf5::File::open(path);
+  const auto points = file.open_group("points");
+  EXPECT_EQ(points.read_ints("status"), (std::vector<int>{0, 3, 1, 4}));
+  EXPECT_EQ(points.open_group("q_over_p").shape("mean"),
+            (std::vector<std::size_t>{2, 2}));
+  EXPECT_DOUBLE_EQ(points.open_group("q_over_p").read_doubles("mean")[0], 0.35);
+}
+
+TEST(RheologyTable, RefusesMissingForeignCorruptAndTruncatedFiles)
+{
+  const auto expect_refused = [](const fs::path &p, const std::string &what) {
+    try
+      {
+        read_table(p);
+        ADD_FAILURE() << "accepted " << p;
+      }
+    catch (const TableError &e)
+      {
+        const std::string m = e.what();
+        EXPECT_NE(m.find(p.string()), std::string::npos) << m;
+        EXPECT_NE(m.find(what), std::string::npos) << m;
+      }
+  };
+  expect_refused(scratch("missing.h5"), "does not exist");
+
+  const fs::path garbage = scratch("garbage.h5");
+  std::ofstream(garbage) << "this is not an HDF5 file\n";
+  expect_refused(garbage, "cannot read");
+
+  const fs::path foreign = scratch("foreign.h5");
+  {
+    auto f = hdf5::File::create(foreign);
+    f.create_group("axes");
+    f.close();
+  }
+  expect_refused(foreign, "is not a cohflow rheology table file");
+
+  const fs::path newer = scratch("newer.h5");
+  {
+    auto f = hdf5::File::create(newer);
+    f.set_attribute("format", table_format);
+    f.set_attribute("format_version", table_format_version + 1);
+    f.close();
+  }
+  expect_refused(newer, "version");
+
+  const fs::path real      = scratch("real.h5");
+  const fs::path truncated = scratch("truncated.h5");
+  write_table(real, sample_table());
+  const std::string bytes = [&] {
+    std::ifstream      in(real, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }();
+  std::ofstream(truncated, std::ios::binary)
+    << bytes.substr(0, bytes.size() / 2);
+  expect_refused(truncated, "cannot read");
+}
+
+TEST(RheologyTable, WriteIsAtomicAndLeavesNoTemporaryFiles)
+{
+  const fs::path path = scratch("atomic/table.h5");
+  fs::create_directories(path.parent_path());
+  write_table(path, sample_table());
+  write_table(path, sample_table()); // rewrite in place
+  std::size_t n = 0;
+  for (const auto &e : fs::directory_iterator(path.parent_path()))
+    {
+      ++n;
+      EXPECT_EQ(e.path().filename(), "table.h5");
+    }
+  EXPECT_EQ(n, 1u);
+  EXPECT_NO_THROW(read_table(path));
+}
+
+TEST(RheologyTable, CsvExportHasOneLinePerPoint)
+{
+  const std::string        csv = table_csv(sample_table());
+  std::istringstream       in(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);)
+    lines.push_back(l);
+  ASSERT_EQ(lines.size(), 5u); // header + 2 x 2 points
+  EXPECT_EQ(lines[0].rfind("i_index,eta_index,target_inertial_number,"
+                           "target_adhesion_index,status,n_replicas_used,"
+                           "n_samples,q_over_p_mean,q_over_p_std,"
+                           "q_over_p_standard_error,c_over_p_mean",
+                           0),
+            0u);
+  const auto columns = [](const std::string &l) {
+    return std::count(l.begin(), l.end(), ',') + 1;
+  };
+  // 7 key columns + 3 per field.
+  EXPECT_EQ(columns(lines[0]), long(7 + 3 * table_fields().size()));
+  for (const auto &l : lines)
+    EXPECT_EQ(columns(l), columns(lines[0]));
+  EXPECT_EQ(lines[1].rfind("0,0,0.01,0,ok,2,80,0.35,0.05,", 0), 0u);
+  EXPECT_EQ(lines[2].rfind("0,1,0.01,10,failed,1,40,0.301,", 0), 0u);
+  EXPECT_EQ(lines[4].rfind("1,1,0.1,10,not run,1,41,", 0), 0u);
+}
+
+TEST(RheologyTable, InfoNamesFitsAndProblemCells)
+{
+  const std::string info = table_info(sample_table());
+  EXPECT_NE(info.find("2 I x 2 eta x 2 replicas = 8 cells; 7 run"),
+            std::string::npos)
+    << info;
+  EXPECT_NE(info.find("mu1 = 0.29 +- 0.01"), std::string::npos) << info;
+  EXPECT_NE(info.find("failed: NLGS diverged"), std::string::npos) << info;
+}
