@@ -103,20 +103,25 @@ namespace cohflow::coupling
           y_min = std::min(y_min, s.position[k].y() - s.radius[k]);
           y_max = std::max(y_max, s.position[k].y() + s.radius[k]);
         }
-      const double width  = s.cell_width > 0 ? s.cell_width : y_max - y_min;
-      const auto   height = unsigned(o.width_pixels * (y_max - y_min) / width);
+      const double width = s.cell_width > 0 ? s.cell_width : y_max - y_min;
+      const auto   plot_height =
+        std::max(16u, unsigned(o.width_pixels * (y_max - y_min) / width));
+      const unsigned int title_height = o.title.empty() ? 0 : 36;
+      const double       total        = plot_height + title_height;
       std::ostringstream g;
       g << "set terminal pngcairo size " << o.width_pixels << ","
-        << std::max(height, 16u) << " background rgb 'white'\n"
+        << plot_height + title_height << " background rgb 'white'\n"
         << "if (!exists(\"outfile\")) outfile = '" << png << "'\n"
         << "set output outfile\n"
         << "unset key\nunset border\nunset tics\n"
-        << "set margins 0,0,0,0\nset size ratio -1\n"
+        << "set lmargin at screen 0\nset rmargin at screen 1\n"
+        << "set bmargin at screen 0\nset tmargin at screen "
+        << plot_height / total << "\nset size ratio -1\n"
         << "set xrange [0:" << width << "]\n"
         << "set yrange [" << y_min << ":" << y_max << "]\n";
       if (!o.title.empty())
-        g << "set label 1 '" << o.title
-          << "' at graph 0.01, graph 0.97 front font ',14'\n";
+        g << "set label 1 '" << o.title << "' at screen 0.01, screen "
+          << 1 - 0.5 * title_height / total << " left front font ',14'\n";
       g << "plot '" << data
         << "' index 0 using 1:2:3 with circles lc rgb '#b0b0b0' lw 0.5, \\\n"
         << "     '" << data
@@ -137,6 +142,42 @@ namespace cohflow::coupling
       return g.str();
     }
   } // namespace
+
+  namespace
+  {
+    std::uint64_t
+    pair_key(const dem::ContactRecord &c)
+    {
+      return (std::uint64_t(c.i) << 32) | std::uint64_t(c.j);
+    }
+  } // namespace
+
+  void
+  ForceNetworkAverage::add(const dem::Snapshot &snapshot)
+  {
+    for (const auto &c : snapshot.contacts)
+      {
+        auto &sum = sums[pair_key(c)];
+        sum.first += c.f_n;
+        sum.second += c.f_t;
+      }
+    ++count;
+  }
+
+  dem::Snapshot
+  ForceNetworkAverage::applied_to(const dem::Snapshot &last) const
+  {
+    dem::Snapshot averaged = last;
+    if (count == 0)
+      return averaged;
+    for (auto &c : averaged.contacts)
+      {
+        const auto it = sums.find(pair_key(c));
+        c.f_n         = it == sums.end() ? 0.0 : it->second.first / count;
+        c.f_t         = it == sums.end() ? 0.0 : it->second.second / count;
+      }
+    return averaged;
+  }
 
   std::string
   force_picture_data(const dem::Snapshot &s, const PictureOptions &o)

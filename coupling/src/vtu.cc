@@ -162,12 +162,18 @@ namespace cohflow::coupling
   }
 
   std::pair<std::string, std::string>
+  snapshot_file_names(std::size_t index)
+  {
+    return {numbered("particles", index, "vtu"),
+            numbered("contacts", index, "vtp")};
+  }
+
+  std::pair<std::string, std::string>
   write_snapshot_files(const std::filesystem::path &dir,
                        const dem::Snapshot         &snapshot,
                        std::size_t                  index)
   {
-    const std::string particles = numbered("particles", index, "vtu");
-    const std::string contacts  = numbered("contacts", index, "vtp");
+    const auto [particles, contacts] = snapshot_file_names(index);
     write_text_atomically(dir / particles, particles_vtu(snapshot));
     write_text_atomically(dir / contacts, contacts_vtp(snapshot));
     return {particles, contacts};

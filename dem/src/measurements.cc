@@ -350,7 +350,8 @@ namespace cohflow::dem
     m.time             = snapshot.time;
     m.gap              = gap_between_walls(snapshot);
     m.control_volume   = control_volume(snapshot, settings.wall_exclusion);
-    m.stress           = stress_tensor(snapshot, m.control_volume);
+    m.instant_stress   = stress_tensor(snapshot, m.control_volume);
+    m.stress           = m.instant_stress;
     m.invariants       = invariants(m.stress);
     m.packing_fraction = packing_fraction(snapshot, m.control_volume);
     const auto bearing = force_bearing(snapshot, settings.force_threshold);
@@ -364,5 +365,32 @@ namespace cohflow::dem
                                         settings.normal_stress);
     m.adhesion_index  = adhesion_index(settings.chi, m.invariants.p);
     return m;
+  }
+
+  CellMeasurement
+  measure(const Snapshot            &snapshot,
+          const MeasurementSettings &settings,
+          const Eigen::Matrix2d     &mean_stress)
+  {
+    CellMeasurement m = measure(snapshot, settings);
+    m.stress          = mean_stress;
+    m.invariants      = invariants(mean_stress);
+    m.adhesion_index  = adhesion_index(settings.chi, m.invariants.p);
+    return m;
+  }
+
+  void
+  StressAverage::add(const Snapshot &snapshot)
+  {
+    sum += stress_tensor(snapshot, control_volume(snapshot, exclusion));
+    ++count;
+  }
+
+  Eigen::Matrix2d
+  StressAverage::mean() const
+  {
+    if (count == 0)
+      throw std::logic_error("StressAverage: no snapshot added");
+    return sum / double(count);
   }
 } // namespace cohflow::dem

@@ -339,3 +339,31 @@ TEST(Measurements, MeasureCombinesEverythingOnOneSnapshot)
   EXPECT_NEAR(m.inertial_number, 0.2, 1e-12);
   EXPECT_NEAR(m.adhesion_index, pi * 0.1 / m.invariants.p, 1e-15);
 }
+
+TEST(Measurements, StressAverageIsTheMeanOverSnapshots)
+{
+  // Steps with f_n = 1 and f_n = 3 on the same contact: the interval mean
+  // is that of f_n = 2; measure() takes p and eta from it.
+  Snapshot a = walled_cell();
+  add_disk(a, 2, 4, 1);
+  add_disk(a, 4, 4, 1);
+  add_contact(a, 2, 3, 1.0, 0.0);
+  Snapshot b        = a;
+  b.contacts[0].f_n = 3.0;
+  StressAverage average(1.0);
+  EXPECT_THROW(average.mean(), std::logic_error);
+  average.add(a);
+  average.add(b);
+  EXPECT_EQ(average.n(), 2u);
+  EXPECT_NEAR(average.mean()(0, 0), 2 * 2.0 / 70, 1e-15);
+
+  MeasurementSettings settings;
+  settings.wall_exclusion = 1.0;
+  settings.chi            = 0.2;
+  const CellMeasurement m = measure(b, settings, average.mean());
+  EXPECT_NEAR(m.invariants.p, 2.0 / 70, 1e-15);
+  EXPECT_NEAR(m.instant_stress(0, 0), 2 * 3.0 / 70, 1e-15);
+  EXPECT_NEAR(m.adhesion_index, pi * 0.2 * 70 / 2.0, 1e-12);
+  average.reset();
+  EXPECT_EQ(average.n(), 0u);
+}

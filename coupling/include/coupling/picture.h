@@ -8,11 +8,41 @@
 
 #include <dem/snapshot.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 namespace cohflow::coupling
 {
+  /// Per-contact mean forces over successive snapshots (the steps of the
+  /// last record interval): one step's network in contact dynamics is
+  /// intermittent and draws only a few chains; the mean over an interval
+  /// shows the network the stress comes from.
+  class ForceNetworkAverage
+  {
+  public:
+    void
+    add(const dem::Snapshot &snapshot);
+
+    std::size_t
+    n() const
+    {
+      return count;
+    }
+
+    /// @p last with each contact's forces replaced by the mean over the
+    /// added snapshots of the same pair (pairs absent from @p last are
+    /// dropped: they have separated). @p last itself if nothing was added.
+    dem::Snapshot
+    applied_to(const dem::Snapshot &last) const;
+
+  private:
+    std::unordered_map<std::uint64_t, std::pair<double, double>> sums;
+    std::size_t                                                  count = 0;
+  };
+
   struct PictureOptions
   {
     unsigned int width_pixels = 1600;

@@ -43,6 +43,10 @@ namespace cohflow::coupling
     std::vector<std::pair<double, std::string>> entries;
   };
 
+  /// particles_<index>.vtu and contacts_<index>.vtp (5 digits).
+  std::pair<std::string, std::string>
+  snapshot_file_names(std::size_t index);
+
   /// Writes particles_<index>.vtu and contacts_<index>.vtp into @p dir
   /// (atomically) and returns their names.
   std::pair<std::string, std::string>

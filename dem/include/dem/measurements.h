@@ -224,11 +224,53 @@ namespace cohflow::dem
     double      chi             = 0.0; ///< adhesion line energy
   };
 
+  /// Mean of the control-volume stress over successive snapshots, e.g.
+  /// the time steps of a record interval. Forces are impulses / h in
+  /// contact dynamics and one step's network is intermittent (p of a
+  /// single step swings between 0 and 10 sigma_n in a dense flow at
+  /// I = 0.1); the mean over equal steps is the momentum flux of the
+  /// interval, the stress the walls feel.
+  class StressAverage
+  {
+  public:
+    explicit StressAverage(double wall_exclusion)
+      : exclusion(wall_exclusion)
+    {}
+
+    void
+    add(const Snapshot &snapshot);
+
+    std::size_t
+    n() const
+    {
+      return count;
+    }
+
+    /// Throws std::logic_error when nothing was added.
+    Eigen::Matrix2d
+    mean() const;
+
+    void
+    reset()
+    {
+      sum   = Eigen::Matrix2d::Zero();
+      count = 0;
+    }
+
+  private:
+    double          exclusion;
+    Eigen::Matrix2d sum   = Eigen::Matrix2d::Zero();
+    std::size_t     count = 0;
+  };
+
   /// Everything measured in one record.
   struct CellMeasurement
   {
-    double           time   = 0;
-    Eigen::Matrix2d  stress = Eigen::Matrix2d::Zero();
+    double time = 0;
+    /// The stress used for p, q: the snapshot's own, or the interval mean
+    /// passed to measure().
+    Eigen::Matrix2d  stress         = Eigen::Matrix2d::Zero();
+    Eigen::Matrix2d  instant_stress = Eigen::Matrix2d::Zero();
     StressInvariants invariants;
     double           packing_fraction = 0;
     Connectivity     connectivity;
@@ -241,6 +283,14 @@ namespace cohflow::dem
     Band             control_volume;
   };
 
+  /// All measurements of one snapshot, the stress from its own forces.
   CellMeasurement
   measure(const Snapshot &snapshot, const MeasurementSettings &settings);
+
+  /// The same with p, q, q/p and eta from @p mean_stress (a StressAverage
+  /// over the record interval); instant_stress keeps the snapshot's own.
+  CellMeasurement
+  measure(const Snapshot            &snapshot,
+          const MeasurementSettings &settings,
+          const Eigen::Matrix2d     &mean_stress);
 } // namespace cohflow::dem

@@ -1,0 +1,541 @@
+// `cohflow shear scene.prm`: the paper's plane-shear cell of cohesive disks.
+// Generates and compacts a sample, shears it at the target inertial number,
+// records the measurements of dem/measurements.h every record interval, and
+// writes the time series and steady-state summary (HDF5 + JSON), ParaView
+// snapshots and a force-network picture. Checkpoints at intervals;
+// --resume continues from the last one with identical results.
+
+#include <coupling/output_directory.h>
+#include <coupling/picture.h>
+#include <coupling/shear_output.h>
+#include <coupling/vtu.h>
+#include <dem/binary_io.h>
+#include <dem/shear_cell.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "parameter_file.h"
+#include "shear_parameters.h"
+#include "verb.h"
+
+namespace cohflow::apps
+{
+  namespace
+  {
+    constexpr const char *checkpoint_tag  = "cohflow shear checkpoint v1";
+    constexpr const char *checkpoint_name = "checkpoint.bin";
+
+    using Clock = std::chrono::steady_clock;
+
+    double
+    seconds_since(Clock::time_point start)
+    {
+      return std::chrono::duration<double>(Clock::now() - start).count();
+    }
+
+    std::string
+    duration(double seconds)
+    {
+      const long         s = std::lround(std::max(0.0, seconds));
+      std::ostringstream out;
+      if (s >= 3600)
+        out << s / 3600 << "h" << std::setw(2) << std::setfill('0')
+            << (s % 3600) / 60 << "m";
+      else if (s >= 60)
+        out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60
+            << "s";
+      else
+        out << s << "s";
+      return out.str();
+    }
+
+    /// NLGS statistics of one record interval, from the engine's running
+    /// totals.
+    class SolverInterval
+    {
+    public:
+      void
+      start(const dem::SolverSummary &total)
+      {
+        steps0      = total.steps;
+        sweeps0     = total.total_sweeps;
+        failures0   = total.steps_not_converged;
+        max_sweeps  = 0;
+        worst_error = 0;
+      }
+
+      void
+      step(const dem::StepStatistics &s)
+      {
+        max_sweeps  = std::max(max_sweeps, s.sweeps);
+        worst_error = std::max(worst_error, s.max_residual);
+      }
+
+      coupling::NamedValues
+      values(const dem::SolverSummary &total) const
+      {
+        const double steps = double(total.steps - steps0);
+        return {{"nlgs_steps", steps},
+                {"nlgs_mean_sweeps",
+                 steps > 0 ? (total.total_sweeps - sweeps0) / steps : 0.0},
+                {"nlgs_max_sweeps", double(max_sweeps)},
+                {"nlgs_worst_max_residual", worst_error},
+                {"nlgs_steps_not_converged",
+                 double(total.steps_not_converged - failures0)}};
+      }
+
+    private:
+      std::uint64_t steps0 = 0, sweeps0 = 0, failures0 = 0;
+      unsigned int  max_sweeps  = 0;
+      double        worst_error = 0;
+    };
+
+    class ShearRun
+    {
+    public:
+      ShearRun(const ShearParameters &parameters, const RunContext &context)
+        : parameters(parameters)
+        , context(context)
+        , output(context.output)
+        , cell(parameters.cell)
+        , stress(parameters.measurements.settings.wall_exclusion)
+      {
+        settings     = parameters.measurements.settings;
+        settings.chi = cell.chi();
+        settings.n_profile_bins =
+          parameters.measurements.profile_bins > 0 ?
+            parameters.measurements.profile_bins :
+            std::max<std::size_t>(4,
+                                  std::lround(parameters.estimated_height()));
+      }
+
+      int
+      execute()
+      {
+        start();
+        shear();
+        finish();
+        return 0;
+      }
+
+    private:
+      const ShearParameters           &parameters;
+      const RunContext                &context;
+      const coupling::OutputDirectory &output;
+      dem::ShearCell                   cell;
+      dem::MeasurementSettings         settings;
+      dem::StressAverage               stress;
+      coupling::ForceNetworkAverage    network;
+      SolverInterval                   solver;
+      coupling::ShearTimeSeries        series;
+      std::vector<double>              snapshot_times;
+      double                           next_checkpoint      = 0;
+      Clock::time_point                started              = Clock::now();
+      Clock::time_point                last_progress        = Clock::now();
+      double                           session_start_strain = 0;
+      double                           preparation_seconds  = 0;
+
+      std::ostream &
+      log()
+      {
+        return std::cout;
+      }
+
+      void
+      start()
+      {
+        if (output.resuming() && load_checkpoint())
+          {
+            if (!context.quiet)
+              log() << "shear: resuming from " << checkpoint_name
+                    << " at strain " << cell.strain() << " (" << series.size()
+                    << " records)" << std::endl;
+          }
+        else
+          prepare();
+        const double ci = parameters.run.checkpoint_interval;
+        next_checkpoint =
+          ci > 0 ? (std::floor(cell.strain() / ci + 1e-9) + 1) * ci : 1e300;
+        session_start_strain = cell.strain();
+        solver.start(cell.summary());
+        started = Clock::now();
+      }
+
+      void
+      prepare()
+      {
+        if (!context.quiet)
+          log() << "shear: Np = " << parameters.cell.n_particles
+                << ", I = " << parameters.cell.inertial_number
+                << ", eta = " << parameters.cell.adhesion_index
+                << "; generating and compacting the sample" << std::endl;
+        const auto t0 = Clock::now();
+        cell.prepare([this](const dem::ShearCell &c) {
+          if (!context.quiet && seconds_since(last_progress) > 2)
+            {
+              last_progress = Clock::now();
+              log() << "  compaction: t = " << std::setprecision(4) << c.time()
+                    << ", H = " << c.height() << std::endl;
+            }
+        });
+        preparation_seconds = seconds_since(t0);
+        if (!context.quiet)
+          {
+            log() << "shear: compacted in " << duration(preparation_seconds)
+                  << " (" << cell.compaction_time()
+                  << " t0): H = " << cell.height() << ", L = " << cell.width()
+                  << ", nu = " << cell.bulk_packing_fraction()
+                  << ", top wall v_x = " << cell.top_wall_velocity()
+                  << "\nactive effects:\n";
+            for (const auto &e : cell.active_effects())
+              log() << "  " << e << "\n";
+            log() << std::flush;
+          }
+        take_snapshot(); // the sheared state starts here
+      }
+
+      void
+      shear()
+      {
+        const double total    = parameters.cell.shear_strain;
+        const double interval = parameters.cell.record_interval;
+        while (cell.strain() < total)
+          {
+            cell.advance();
+            solver.step(cell.last_step());
+            const dem::Snapshot snap = cell.snapshot();
+            stress.add(snap);
+            if (cell.strain() > total - interval)
+              network.add(snap); // the final picture's mean forces
+            if (cell.strain() >= (series.size() + 1) * interval)
+              take_record();
+            report_progress();
+          }
+        if (!context.quiet)
+          log() << std::endl;
+      }
+
+      void
+      take_record()
+      {
+        const dem::Snapshot        snap = cell.snapshot();
+        const dem::CellMeasurement m =
+          dem::measure(snap, settings, stress.mean());
+        coupling::NamedValues values =
+          coupling::record_columns(cell.strain(), m);
+        const auto instant = dem::invariants(m.instant_stress);
+        values.insert(values.end(),
+                      {{"p_instant", instant.p},
+                       {"nominal_inertial_number",
+                        cell.nominal_inertial_number()},
+                       {"bulk_packing_fraction", cell.bulk_packing_fraction()},
+                       {"max_overlap", cell.max_overlap()}});
+        const auto nlgs = solver.values(cell.summary());
+        values.insert(values.end(), nlgs.begin(), nlgs.end());
+        series.append(values, m);
+        stress.reset();
+        solver.start(cell.summary());
+
+        const double si = parameters.output.snapshot_interval;
+        if (si > 0 && cell.strain() >= snapshot_times.size() * si)
+          take_snapshot();
+        if (cell.strain() >= next_checkpoint)
+          {
+            save_checkpoint();
+            next_checkpoint += parameters.run.checkpoint_interval;
+          }
+      }
+
+      void
+      take_snapshot()
+      {
+        if (parameters.output.snapshot_interval <= 0)
+          return;
+        const std::size_t index = snapshot_times.size();
+        coupling::write_snapshot_files(output.path(), cell.snapshot(), index);
+        snapshot_times.push_back(cell.strain());
+        write_pvd();
+      }
+
+      void
+      write_pvd() const
+      {
+        coupling::PvdCollection particles, contacts;
+        for (std::size_t k = 0; k < snapshot_times.size(); ++k)
+          {
+            const auto [p, c] = coupling::snapshot_file_names(k);
+            particles.add(snapshot_times[k], p); // time axis: shear strain
+            contacts.add(snapshot_times[k], c);
+          }
+        coupling::write_text_atomically(output.file("particles.pvd"),
+                                        particles.text());
+        coupling::write_text_atomically(output.file("contacts.pvd"),
+                                        contacts.text());
+      }
+
+      void
+      save_checkpoint() const
+      {
+        coupling::write_atomically(
+          output.file(checkpoint_name), [&](const std::filesystem::path &tmp) {
+            std::ofstream out(tmp, std::ios::binary);
+            dem::binary::write_tag(out, checkpoint_tag);
+            cell.save_state(out);
+            series.save(out);
+            dem::binary::write(out, snapshot_times);
+            out.flush();
+            if (!out)
+              throw coupling::OutputError("cannot write the checkpoint " +
+                                          tmp.string());
+          });
+      }
+
+      bool
+      load_checkpoint()
+      {
+        const auto file = output.file(checkpoint_name);
+        if (!std::filesystem::exists(file))
+          return false;
+        std::ifstream in(file, std::ios::binary);
+        try
+          {
+            dem::binary::expect_tag(in, checkpoint_tag);
+            cell.load_state(in);
+            series.load(in);
+            dem::binary::read(in, snapshot_times);
+          }
+        catch (const std::exception &e)
+          {
+            throw coupling::OutputError("cannot resume from '" + file.string() +
+                                        "': " + e.what());
+          }
+        return true;
+      }
+
+      void
+      report_progress()
+      {
+        if (context.quiet || seconds_since(last_progress) < 2)
+          return;
+        last_progress        = Clock::now();
+        const double total   = parameters.cell.shear_strain;
+        const double done    = cell.strain() - session_start_strain;
+        const double elapsed = seconds_since(started);
+        const double eta =
+          done > 0 ? elapsed / done * (total - cell.strain()) : 0.0;
+        const bool tty = isatty(STDOUT_FILENO);
+        log() << (tty ? "\r" : "") << "shear: strain " << std::fixed
+              << std::setprecision(2) << cell.strain() << "/" << total << " ("
+              << std::setprecision(0) << 100 * cell.strain() / total
+              << "%), ETA " << duration(eta);
+        if (series.size() > 0)
+          log() << ", q/p " << std::setprecision(3)
+                << series.column("q_over_p").back() << ", sweeps/step "
+                << std::setprecision(0)
+                << series.column("nlgs_mean_sweeps").back();
+        log() << std::defaultfloat << (tty ? "   " : "\n") << std::flush;
+      }
+
+      coupling::RunProvenance
+      provenance() const
+      {
+        const auto             &s = cell.summary();
+        coupling::RunProvenance p;
+        p.parameters = context.parameters_text;
+        p.nominal    = {{"n_particles", double(parameters.cell.n_particles)},
+                        {"inertial_number", parameters.cell.inertial_number},
+                        {"adhesion_index", parameters.cell.adhesion_index},
+                        {"size_ratio", parameters.cell.size_ratio},
+                        {"friction", parameters.cell.friction},
+                        {"chi", cell.chi()},
+                        {"cell_width", cell.width()},
+                        {"top_wall_velocity", cell.top_wall_velocity()},
+                        {"top_wall_mass", cell.top_wall_mass()},
+                        {"shear_strain", cell.strain()},
+                        {"time_step", parameters.cell.time_step}};
+        p.solver     = {{"steps", double(s.steps)},
+                        {"steps_not_converged", double(s.steps_not_converged)},
+                        {"mean_sweeps_per_step", s.mean_sweeps_per_step()},
+                        {"max_sweeps_in_a_step", double(s.max_sweeps_in_a_step)},
+                        {"worst_max_residual", s.worst_max_residual},
+                        {"neighbour_rebuilds", double(s.neighbour_rebuilds)}};
+        p.effects    = cell.active_effects();
+        return p;
+      }
+
+      void
+      finish()
+      {
+        const double shear_seconds = seconds_since(started);
+        const auto   summary =
+          coupling::summarize(series, parameters.measurements.rules);
+        const auto prov = provenance();
+        coupling::write_shear_hdf5(output.file("shear.h5"),
+                                   series,
+                                   summary,
+                                   prov);
+        coupling::write_text_atomically(output.file("summary.json"),
+                                        coupling::shear_summary_json(summary,
+                                                                     prov));
+        std::string picture_problem;
+        if (parameters.output.picture)
+          {
+            auto               options = parameters.output.picture_options;
+            std::ostringstream title;
+            title << "I = " << parameters.cell.inertial_number
+                  << ", eta = " << parameters.cell.adhesion_index << ", strain "
+                  << std::setprecision(3) << cell.strain();
+            options.title = title.str();
+            picture_problem =
+              coupling::write_force_picture(output.file("force_network.png"),
+                                            network.applied_to(cell.snapshot()),
+                                            options);
+          }
+        write_run_log(summary, shear_seconds);
+        // A finished run has nothing to resume; a stale checkpoint must not
+        // be picked up by a later run in the same directory.
+        std::filesystem::remove(output.file(checkpoint_name));
+        if (!context.quiet)
+          print_summary(summary, shear_seconds);
+        for (const auto &w : summary.warnings())
+          std::cerr << "cohflow shear: warning: " << w << std::endl;
+        if (!picture_problem.empty())
+          std::cerr << "cohflow shear: warning: no picture: " << picture_problem
+                    << std::endl;
+      }
+
+      std::string
+      summary_table(const coupling::ShearSummary &s) const
+      {
+        std::ostringstream out;
+        out << "steady window: strain " << s.steady_strain_start << " to "
+            << cell.strain() << ", " << s.steady.n << " records\n";
+        for (const char *name : {"q_over_p",
+                                 "p",
+                                 "packing_fraction",
+                                 "coordination",
+                                 "floating_fraction",
+                                 "anisotropy",
+                                 "inertial_number",
+                                 "nominal_inertial_number",
+                                 "adhesion_index",
+                                 "nlgs_mean_sweeps"})
+          if (s.steady.n > 0)
+            {
+              const auto &q = s[name];
+              out << "  " << std::left << std::setw(24) << name << std::right
+                  << std::setw(12) << q.mean << "  +- " << std::setw(10)
+                  << q.standard_error << " (std " << q.std << ")"
+                  << (q.error_converged ? "" : " [error not converged]")
+                  << "\n";
+            }
+        out << "  q/p as mean of ratios  " << s.q_over_p_mean_of_ratios
+            << ", of the mean stress " << s.q_over_p_of_mean_stress << "\n"
+            << "  mean profile: R^2 = " << s.band.r_squared
+            << ", local slope ratio " << s.band.slope_ratio
+            << (s.band.shear_band ? "  SHEAR BAND" : "  (linear)") << "\n";
+        return out.str();
+      }
+
+      void
+      print_summary(const coupling::ShearSummary &s, double shear_seconds)
+      {
+        log() << "shear: done in " << duration(shear_seconds) << " ("
+              << shear_seconds /
+                   std::max(1e-12, cell.strain() - session_start_strain)
+              << " s per unit strain); results in " << output.path().string()
+              << "\n"
+              << summary_table(s) << std::flush;
+      }
+
+      void
+      write_run_log(const coupling::ShearSummary &s, double shear_seconds)
+      {
+        std::ostringstream out;
+        const auto        &t = cell.summary();
+        out << "cohflow shear run log\n"
+            << "parameter file: " << context.parameter_file.string() << "\n"
+            << "active effects:\n";
+        for (const auto &e : cell.active_effects())
+          out << "  " << e << "\n";
+        out << "preparation wall time: " << preparation_seconds
+            << " s (0 when resumed)\n"
+            << "shear wall time (this session): " << shear_seconds << " s for "
+            << cell.strain() - session_start_strain << " strain\n"
+            << "NLGS: " << t.steps << " steps, " << t.mean_sweeps_per_step()
+            << " sweeps/step, max " << t.max_sweeps_in_a_step << ", "
+            << t.steps_not_converged << " steps not converged\n"
+            << summary_table(s);
+        for (const auto &w : s.warnings())
+          out << "warning: " << w << "\n";
+        coupling::write_text_atomically(output.file("run.log"), out.str());
+      }
+    };
+
+    class ShearVerb : public Verb
+    {
+    public:
+      std::string
+      name() const override
+      {
+        return "shear";
+      }
+
+      std::string
+      summary() const override
+      {
+        return "plane-shear cell of cohesive disks (contact dynamics): q/p, "
+               "nu, Z, a_c at given (I, eta)";
+      }
+
+      bool
+      can_resume() const override
+      {
+        return true;
+      }
+
+      void
+      declare_parameters(dealii::ParameterHandler &prm) const override
+      {
+        ShearParameters::declare_parameters(prm);
+      }
+
+      void
+      parse_parameters(dealii::ParameterHandler &prm) override
+      {
+        parameters.parse_parameters(prm);
+      }
+
+      int
+      run(const RunContext &context) override
+      {
+        try
+          {
+            ShearRun run(parameters, context);
+            return run.execute();
+          }
+        catch (const coupling::OutputError &e)
+          {
+            std::cerr << "cohflow: " << e.what() << std::endl;
+            return 2;
+          }
+      }
+
+    private:
+      ShearParameters parameters;
+    };
+  } // namespace
+
+  std::unique_ptr<Verb>
+  make_shear_verb()
+  {
+    return std::make_unique<ShearVerb>();
+  }
+} // namespace cohflow::apps

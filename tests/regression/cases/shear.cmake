@@ -1,0 +1,35 @@
+# `cohflow shear` on the tiny scene: the JSON summary (steady averages,
+# errors, flags, NLGS statistics) against the expected one. The run is
+# bit-reproducible on one build (same results twice, and after --resume),
+# so the tolerance is tight; a change of the engine or of the measurements
+# changes these numbers and the expected file must be renewed on purpose.
+cohflow_regression(shear VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm
+  ABS 1e-9 REL 1e-7)
+
+# Bad parameter files are refused before any work, naming file, line and
+# parameter.
+cohflow_regression(shear_bad_typo VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_typo.prm
+  EXPECT_ERROR "shear_bad_typo.prm.*Line <3>.*Inertial numbr.*Loading")
+cohflow_regression(shear_bad_type VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_type.prm
+  EXPECT_ERROR "Line <3>.*value many.*Number of particles.*Integer range")
+cohflow_regression(shear_bad_range VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_range.prm
+  EXPECT_ERROR "Line <3>.*-0.1.*Inertial number.*Double 1e-05...1")
+cohflow_regression(shear_bad_diameters VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_diameters.prm
+  EXPECT_ERROR "shear_bad_diameters.prm:4: parameter 'Sample/Maximum diameter': d_max = 1 is smaller than d_min = 2")
+cohflow_regression(shear_bad_exclusion VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_exclusion.prm
+  EXPECT_ERROR "shear_bad_exclusion.prm:6: parameter 'Measurements/Wall exclusion'.*control volume")
+
+# Interrupt (kill) a run after its first checkpoint, --resume it, and get the
+# uninterrupted run's results bit for bit.
+add_test(NAME regression.shear_resume
+  COMMAND ${CMAKE_COMMAND} -DCOHFLOW=$<TARGET_FILE:cohflow>
+          -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/shear_resume
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_resume.cmake)
+set_tests_properties(regression.shear_resume PROPERTIES LABELS regression)
