@@ -1,0 +1,115 @@
+#pragma once
+
+// A calibration campaign: shear cells over a grid of target (I, eta) and
+// replicas, run on a std::thread pool (one cell per thread) and, under MPI,
+// as a task farm over ranks with rank 0 gathering the results. Every
+// finished cell is merged into the rheology table and persisted at once
+// (the caller's persist callback, an atomic rewrite), so an interrupted
+// campaign resumes from its table and never recomputes a finished cell. A
+// cell that throws is recorded as failed with its reason; the rest go on.
+//
+// A cell's result depends only on its task (targets and seed), never on
+// which thread or rank ran it: a 2-rank campaign gives the table of a
+// serial one.
+
+#include <coupling/rheology_table.h>
+#include <coupling/shear_run.h>
+#include <dem/measurements.h>
+#include <dem/shear_cell.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace cohflow::coupling
+{
+  /// One cell to run.
+  struct CellTask
+  {
+    CellKey       key;
+    double        inertial_number = 0; ///< target
+    double        adhesion_index  = 0; ///< target
+    std::uint64_t seed            = 0;
+  };
+
+  /// Seed of a cell: base_seed + its index in (I, eta, replica) row-major
+  /// order, so every cell has its own sample.
+  std::uint64_t
+  cell_seed(const RheologyTable &table, const CellKey &key);
+
+  /// The cells of @p table's grid that are not in it yet, in (I, eta,
+  /// replica) order.
+  std::vector<CellTask>
+  pending_cells(const RheologyTable &table);
+
+  /// Runs one cell and returns its record. May throw: the campaign turns an
+  /// exception into a failed record with the message as the reason.
+  /// Called concurrently from several threads.
+  using CellRunner = std::function<RunRecord(const CellTask &)>;
+
+  /// What the progress callback sees after each finished cell.
+  struct CampaignProgress
+  {
+    std::size_t      done_total = 0; ///< cells in the table
+    std::size_t      n_cells    = 0; ///< grid size
+    std::size_t      done_now   = 0; ///< finished in this session
+    double           elapsed    = 0; ///< seconds in this session
+    double           eta        = 0; ///< seconds, estimated for the rest
+    const RunRecord *last       = nullptr;
+  };
+
+  struct CampaignOptions
+  {
+    unsigned int threads = 1; ///< cells at once on this process
+    /// Stop handing out cells after this many in this session (0: no
+    /// limit); the campaign then ends cleanly and can be resumed.
+    std::size_t max_cells = 0;
+    /// Called on the gathering rank after each merged cell.
+    std::function<void(const CampaignProgress &)> progress;
+    /// Called on the gathering rank after each merged cell: persist the
+    /// table (write_table, atomically).
+    std::function<void(const RheologyTable &)> persist;
+  };
+
+  struct CampaignReport
+  {
+    std::size_t ran     = 0; ///< cells run in this session
+    std::size_t skipped = 0; ///< already in the table when we started
+    std::size_t failed  = 0; ///< of those run: status failed
+    std::size_t pending = 0; ///< still not run (max_cells reached)
+    double      seconds = 0;
+  };
+
+  /// Runs the pending cells of @p table. Serial or threaded when MPI is not
+  /// initialized or has one rank. With several ranks every rank must call
+  /// it with the same table and options; rank 0 farms the cells out,
+  /// merges, persists and reports, the others only run cells (their
+  /// @p table is left as it was). Returns the report on rank 0.
+  CampaignReport
+  run_campaign(RheologyTable         &table,
+               const CellRunner      &runner,
+               const CampaignOptions &options);
+
+  /// Everything a real DEM cell needs besides its task.
+  struct ShearCellSetup
+  {
+    dem::ShearCellParameters cell; ///< I, eta and seed are set per task
+    dem::MeasurementSettings settings;
+    std::size_t              profile_bins = 0; ///< 0: one per diameter
+    SummaryRules             rules;
+    /// Gap height estimated for the profile binning (when profile_bins = 0).
+    double estimated_height = 20;
+  };
+
+  /// Runs the contact-dynamics shear cell of @p task: prepare, shear for
+  /// cell.shear_strain with a record every record_interval (stress averaged
+  /// over the interval's steps), summarize. Status: shear band if the mean
+  /// profile is banded; not converged if the steady state was not reached,
+  /// a blocked error did not converge or NLGS steps failed (the summary's
+  /// warnings are the reason); ok otherwise. The measured eta is
+  /// eta sigma_n / <p> with the time-averaged p (see the source).
+  RunRecord
+  run_shear_cell(const ShearCellSetup &setup, const CellTask &task);
+} // namespace cohflow::coupling

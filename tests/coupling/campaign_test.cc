@@ -1,0 +1,228 @@
+#include <coupling/campaign.h>
+#include <coupling/fits.h>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <random>
+
+namespace fs = std::filesystem;
+using namespace cohflow::coupling;
+
+namespace
+{
+  fs::path
+  scratch(const std::string &name)
+  {
+    const fs::path dir = fs::temp_directory_path() /
+                         ("cohflow_campaign_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    return dir / name;
+  }
+
+  /// A test double for the DEM: the paper's closed forms with noise drawn
+  /// from the cell's seed (so the result depends on the task only), a
+  /// measured I 10% below the target, and a failure at one grid point.
+  class MicroModel
+  {
+  public:
+    RunRecord
+    operator()(const CellTask &t) const
+    {
+      ++calls;
+      if (t.inertial_number == fail_at_i && t.adhesion_index == fail_at_eta)
+        throw std::runtime_error("NLGS diverged (test double)");
+      std::mt19937_64                  rng(t.seed);
+      std::normal_distribution<double> noise(0, 1);
+      const double i = 0.9 * t.inertial_number, eta = t.adhesion_index;
+      const double s = mu_of_i(0.29, 0.8, 0.19, i);
+      const double c =
+        cohesion_law(0.02, 6.4, cohesive_inertial_number(i, eta, 0.08), eta);
+      RunRecord r;
+      r.status             = CellStatus::ok;
+      r.steady_records     = 64;
+      r.values["q_over_p"] = {s + c * std::sqrt(1 - s * s) + 0.004 * noise(rng),
+                              0.05,
+                              0.004};
+      r.values["packing_fraction"] = {0.8 - 0.3 * i + 0.002 * noise(rng),
+                                      0.01,
+                                      0.002};
+      r.values["inertial_number"]  = {i, 0.01, 1e-4};
+      r.values["adhesion_index"]   = {eta, 0.1, 1e-3};
+      return r;
+    }
+
+    mutable std::atomic<int> calls{0};
+    double                   fail_at_i = -1, fail_at_eta = -1;
+  };
+
+  RheologyTable
+  grid(std::size_t replicas = 2)
+  {
+    RheologyTable t({0.001, 0.01, 0.05, 0.1, 0.3}, {0, 10}, replicas);
+    t.provenance.base_seed = 17;
+    return t;
+  }
+
+  CellRunner
+  runner(const MicroModel &m)
+  {
+    return [&m](const CellTask &t) { return m(t); };
+  }
+} // namespace
+
+TEST(Campaign, SeedsAndPendingCells)
+{
+  RheologyTable t = grid();
+  EXPECT_EQ(pending_cells(t).size(), 20u);
+  // Row-major (I, eta, replica): every cell its own seed.
+  EXPECT_EQ(cell_seed(t, {0, 0, 0}), 17u);
+  EXPECT_EQ(cell_seed(t, {0, 0, 1}), 18u);
+  EXPECT_EQ(cell_seed(t, {0, 1, 0}), 19u);
+  EXPECT_EQ(cell_seed(t, {4, 1, 1}), 36u);
+  RunRecord r;
+  r.key = {2, 1, 0};
+  t.add_run(r);
+  const auto p = pending_cells(t);
+  EXPECT_EQ(p.size(), 19u);
+  EXPECT_TRUE(std::none_of(p.begin(), p.end(), [](const CellTask &c) {
+    return c.key == CellKey{2, 1, 0};
+  }));
+}
+
+TEST(Campaign, ThreadsRunEveryCellOnceAndMatchSerial)
+{
+  MicroModel      serial_model, threaded_model;
+  RheologyTable   serial = grid(), threaded = grid();
+  std::size_t     persisted = 0, progress_calls = 0;
+  CampaignOptions o;
+  o.persist  = [&](const RheologyTable &) { ++persisted; };
+  o.progress = [&](const CampaignProgress &p) {
+    ++progress_calls;
+    EXPECT_EQ(p.done_total, p.done_now);
+    EXPECT_EQ(p.n_cells, 20u);
+    ASSERT_NE(p.last, nullptr);
+    EXPECT_GE(p.eta, 0);
+  };
+  const auto r1 = run_campaign(serial, runner(serial_model), o);
+  o.threads     = 4;
+  const auto r2 = run_campaign(threaded, runner(threaded_model), o);
+  EXPECT_EQ(r1.ran, 20u);
+  EXPECT_EQ(r2.ran, 20u);
+  EXPECT_EQ(serial_model.calls, 20);
+  EXPECT_EQ(threaded_model.calls, 20);
+  EXPECT_EQ(persisted, 40u); // once per finished cell
+  EXPECT_EQ(progress_calls, 40u);
+  EXPECT_EQ(threaded.runs().size(), 20u);
+  EXPECT_TRUE(threaded.same_results(serial));
+  for (const auto &run : threaded.runs())
+    EXPECT_EQ(run.seed, cell_seed(threaded, run.key));
+}
+
+TEST(Campaign, AFailedCellIsRecordedAndTheRestGoesOn)
+{
+  MicroModel m;
+  m.fail_at_i       = 0.05;
+  m.fail_at_eta     = 10;
+  RheologyTable   t = grid();
+  CampaignOptions o;
+  o.threads    = 2;
+  const auto r = run_campaign(t, runner(m), o);
+  EXPECT_EQ(r.ran, 20u);
+  EXPECT_EQ(r.failed, 2u); // both replicas of that point
+  EXPECT_EQ(t.point(2, 1).status, CellStatus::failed);
+  EXPECT_EQ(t.point(2, 1).n_replicas_used, 0u);
+  EXPECT_EQ(t.point(3, 1).status, CellStatus::ok);
+  for (const auto &run : t.runs())
+    if (run.status == CellStatus::failed)
+      EXPECT_EQ(run.reason, "NLGS diverged (test double)");
+  // Not retried on resume: a failed cell is a finished cell.
+  const auto again = run_campaign(t, runner(m), o);
+  EXPECT_EQ(again.ran, 0u);
+  EXPECT_EQ(m.calls, 20);
+}
+
+TEST(Campaign, InterruptedAndResumedEqualsUninterrupted)
+{
+  const fs::path file = scratch("resumed.h5");
+  fs::remove(file);
+  MicroModel      whole_model, part_model;
+  RheologyTable   whole = grid();
+  CampaignOptions o;
+  o.threads = 3;
+  run_campaign(whole, runner(whole_model), o);
+
+  // Stop after 7 cells, persisting each to the file as the verb does; then
+  // restart from the file alone, twice (the second finds nothing to do).
+  o.persist = [&](const RheologyTable &t) { write_table(file, t); };
+  {
+    RheologyTable first = grid();
+    o.max_cells         = 7;
+    const auto r        = run_campaign(first, runner(part_model), o);
+    EXPECT_EQ(r.ran, 7u);
+    EXPECT_EQ(r.pending, 13u);
+  }
+  EXPECT_EQ(read_table(file).runs().size(), 7u);
+  o.max_cells = 0;
+  for (int session = 0; session < 2; ++session)
+    {
+      RheologyTable resumed = read_table(file);
+      const auto    r       = run_campaign(resumed, runner(part_model), o);
+      EXPECT_EQ(r.skipped, session == 0 ? 7u : 20u);
+      EXPECT_EQ(r.ran, session == 0 ? 13u : 0u);
+    }
+  EXPECT_EQ(part_model.calls, 20); // nothing computed twice
+  const RheologyTable final_table = read_table(file);
+  EXPECT_TRUE(final_table.same_results(whole));
+
+  // The fits on the campaign's table recover the micro-model's laws.
+  RheologyTable fitted = final_table;
+  const auto    fits   = calibrate(fitted);
+  ASSERT_TRUE(fits[0].ok) << fits[0].message;
+  EXPECT_NEAR(fits[0].parameters[0].value,
+              0.29,
+              3 * fits[0].parameters[0].error);
+}
+
+TEST(Campaign, RealShearCellGivesAPlausibleRecord)
+{
+  // 80 disks, strain 3 at I = 0.2: a test of the plumbing into the DEM, not
+  // of physics (the shear-cell tests do that); a few seconds.
+  ShearCellSetup s;
+  s.cell.n_particles           = 80;
+  s.cell.time_step             = 2e-3;
+  s.cell.tolerance             = 1e-3;
+  s.cell.compaction_time_step  = 5e-3;
+  s.cell.compaction_max_sweeps = 200;
+  s.cell.compaction_max_time   = 8;
+  s.cell.shear_strain          = 3;
+  s.cell.record_interval       = 0.05;
+  s.rules.transient_strain     = 1;
+  s.rules.min_records          = 16;
+  s.estimated_height           = 9;
+  const CellTask  task{{0, 0, 0}, 0.2, 5.0, 3};
+  const RunRecord r = run_shear_cell(s, task);
+  ASSERT_TRUE(r.has_values());
+  EXPECT_GE(r.steady_records, 16u);
+  for (const auto &q : measured_quantities())
+    EXPECT_TRUE(std::isfinite(r.values.at(q).mean)) << q;
+  // A dense sheared packing: q/p well inside (0, 1), nu of a dense 2D flow.
+  EXPECT_GT(r.values.at("q_over_p").mean, 0.1);
+  EXPECT_LT(r.values.at("q_over_p").mean, 1.0);
+  EXPECT_GT(r.values.at("packing_fraction").mean, 0.6);
+  // The measured eta is eta sigma_n / <p> (to rounding).
+  EXPECT_NEAR(r.values.at("adhesion_index").mean * r.values.at("p").mean,
+              5.0,
+              1e-12);
+  // <p> = sigma_n = 1 within 4 standard errors (2D plane shear: sigma_yy
+  // balances the wall load, and p ~ sigma_yy with small normal stress
+  // differences).
+  EXPECT_NEAR(r.values.at("p").mean,
+              1.0,
+              4 * r.values.at("p").standard_error + 0.05);
+  EXPECT_EQ(r.status == CellStatus::ok, r.reason.empty()) << r.reason;
+  // Same task, same bits.
+  EXPECT_TRUE(run_shear_cell(s, task).same_result(r));
+}
