@@ -98,11 +98,12 @@ namespace cohflow::dem
         settings.max_sweeps == 0 || settings.friction < 0 ||
         !(settings.neighbour_margin > settings.contact_alert) ||
         settings.contact_alert < 0 || !(settings.relaxation > 0) ||
-        !(settings.relaxation < 2))
+        !(settings.overlap_recovery >= 0) ||
+        !(settings.overlap_recovery <= 1) || !(settings.relaxation < 2))
       throw std::invalid_argument(
         "SolverSettings: need time_step > 0, tolerance > 0, max_sweeps > 0, "
-        "friction >= 0, neighbour_margin > contact_alert >= 0 and "
-        "relaxation in (0, 2)");
+        "friction >= 0, neighbour_margin > contact_alert >= 0, "
+        "relaxation in (0, 2) and overlap_recovery in [0, 1]");
   }
 
   // ---------------------------------------------------------------- bodies
@@ -484,7 +485,8 @@ namespace cohflow::dem
         contact_.w_nn.push_back(w_nn);
         contact_.w_nt.push_back(w_nt);
         contact_.w_tt.push_back(w_tt);
-        contact_.approach.push_back(std::max(0.0, gap) / (theta * h));
+        contact_.approach.push_back(
+          (gap > 0 ? gap : settings_.overlap_recovery * gap) / (theta * h));
         contact_.gap.push_back(gap);
         contact_.r_n.push_back(pair_.r_n[p]);
         contact_.r_t.push_back(pair_.r_t[p]);

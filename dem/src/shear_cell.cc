@@ -182,6 +182,10 @@ namespace cohflow::dem
             "compaction_max_sweeps",
             "must be >= 1");
     require(compaction_wall_speed > 0, "compaction_wall_speed", "must be > 0");
+    require(compaction_overlap_recovery >= 0 &&
+              compaction_overlap_recovery <= 1,
+            "compaction_overlap_recovery",
+            "must be in [0, 1]");
     require(compaction_max_wall_speed > compaction_wall_speed,
             "compaction_max_wall_speed",
             "must exceed compaction_wall_speed");
@@ -276,10 +280,11 @@ namespace cohflow::dem
   void
   ShearCell::compact(const Observer &progress)
   {
-    auto &s      = engine_.settings();
-    s.time_step  = parameters_.compaction_time_step;
-    s.tolerance  = parameters_.compaction_tolerance;
-    s.max_sweeps = parameters_.compaction_max_sweeps;
+    auto &s            = engine_.settings();
+    s.time_step        = parameters_.compaction_time_step;
+    s.tolerance        = parameters_.compaction_tolerance;
+    s.max_sweeps       = parameters_.compaction_max_sweeps;
+    s.overlap_recovery = parameters_.compaction_overlap_recovery;
     double calm = 0, next_report = 1;
     while (engine_.time() < parameters_.compaction_max_time)
       {

@@ -182,10 +182,13 @@ TEST(ContactDynamics, ObliqueCollisionConservesMomentumAndDoesNotRebound)
             touched = true;
             // Zero restitution with gap anticipation: a compressive impulse
             // leaves exactly the approach speed that closes the mid-step
-            // gap by the end of the step, g / (h/2), and no rebound
-            // (NLGS converged to 1e-12, velocities O(1)).
+            // gap by the end of the step, g / (h/2) (or removes the set
+            // share of an overlap), and no rebound (NLGS converged to
+            // 1e-12, velocities O(1)).
             const Eigen::Vector2d dv = snap.velocity[c.j] - snap.velocity[c.i];
-            const double approach    = std::max(0.0, c.gap) / (0.5 * 1e-3);
+            const double          share = engine.settings().overlap_recovery;
+            const double          approach =
+              (c.gap > 0 ? c.gap : share * c.gap) / (0.5 * 1e-3);
             EXPECT_NEAR(dv.dot(c.normal), -approach, 1e-9);
           }
     }
@@ -253,4 +256,41 @@ TEST(ContactDynamics, ActiveEffectsListWhatIsOn)
   ASSERT_EQ(effects.size(), 4u);
   EXPECT_NE(effects[1].find("adhesion"), std::string::npos);
   EXPECT_NE(effects[2].find("gravity"), std::string::npos);
+}
+
+TEST(ContactDynamics, OverlapRecoveryPushesOutGentlyOrNotAtAll)
+{
+  const double overlap = 1e-3;
+  for (const double share : {0.0, 0.01})
+    {
+      auto settings             = tight_settings();
+      settings.overlap_recovery = share;
+      ContactDynamics engine(settings);
+      const auto      a       = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+      const auto      b       = engine.add_disk({1.0 - overlap, 0.0}, 0.5, 1.0);
+      double          fastest = 0;
+      for (int s = 0; s < 300; ++s)
+        {
+          engine.step();
+          fastest =
+            std::max(fastest, engine.velocity(b).x() - engine.velocity(a).x());
+        }
+      if (share == 0)
+        {
+          // No push-out: the overlap stays, no energy is injected.
+          EXPECT_EQ(engine.position(b).x(), 1.0 - overlap);
+          EXPECT_EQ(fastest, 0.0);
+        }
+      else
+        {
+          // The overlap is removed, at a separation speed of at most
+          // share * overlap / (h/2) = 0.02 (the energy the recovery
+          // injects: why it is off by default).
+          const double left =
+            1.0 - (engine.position(b).x() - engine.position(a).x());
+          EXPECT_LT(left, 0.0);
+          EXPECT_GT(fastest, 0.0);
+          EXPECT_LE(fastest, share * overlap / 0.5e-3 * (1 + 1e-9));
+        }
+    }
 }

@@ -57,6 +57,14 @@ namespace cohflow::dem
     /// carry an impulse). The Verlet margin must exceed the largest
     /// distance a pair closes in one step.
     double contact_alert = 0.05;
+    /// Share of an overlap (negative mid-step gap) that the Signorini
+    /// condition removes per step. 0 (default) is the pure max(0, g)
+    /// anticipation: no push-out, no energy injected; overlaps are then
+    /// bounded by what the mid-step prediction leaves, about
+    /// (1 - theta) h times the approach speed at impact, plus the drift
+    /// from the finite tolerance. A share s > 0 removes them but makes the
+    /// pair separate at up to s * overlap / (theta h).
+    double overlap_recovery = 0;
     /// > 0: periodic in x with this length.
     double periodic_width = 0;
   };
@@ -318,10 +326,11 @@ namespace cohflow::dem
       std::vector<double>        nx, ny;
       std::vector<double>        a_n, a_t, b_n, b_t; ///< lever-arm cross terms
       std::vector<double>        w_nn, w_nt, w_tt;
-      std::vector<double> approach; ///< gap anticipation, max(0,g)/(theta h)
-      std::vector<double> cohesion; ///< f_c h (adhesion only)
-      std::vector<double> gap;
-      std::vector<double> r_n, r_t;
+      std::vector<double>
+        approach; ///< anticipated gap closure, see overlap_recovery
+      std::vector<double>       cohesion; ///< f_c h (adhesion only)
+      std::vector<double>       gap;
+      std::vector<double>       r_n, r_t;
       std::vector<std::uint8_t> general;
 
       template <typename F>

@@ -72,6 +72,10 @@ namespace cohflow::dem
     /// speed (a preparation device, not dynamics): it keeps the distance a
     /// pair closes per step below the contact alert and Verlet margin.
     double compaction_max_wall_speed = 2.0;
+    /// Overlap recovery during compaction only (SolverSettings::
+    /// overlap_recovery): the large compaction step leaves overlaps of a
+    /// few % of d_min without it; the shear runs with 0.
+    double compaction_overlap_recovery = 0.01;
     /// Stops when the top wall has moved slower than this for one t0 ...
     double compaction_wall_speed = 1e-3;
     /// ... or after this time.

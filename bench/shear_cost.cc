@@ -1,0 +1,56 @@
+// Cost of shearing, single core, from a cached sheared state: CPU seconds
+// per unit strain, sweeps per step and the share of steps that exhaust the
+// sweep budget, at tolerance 1e-4, for I, eta and the NLGS relaxation.
+// Arguments: Np, 1000 I, eta, 10 omega.
+
+#include <benchmark/benchmark.h>
+
+#include "sheared_state.h"
+
+namespace
+{
+  void
+  BM_ShearCost(benchmark::State &state)
+  {
+    auto run =
+      cohflow::bench::benchmark_cell(static_cast<unsigned int>(state.range(0)),
+                                     state.range(1) / 1000.0,
+                                     static_cast<double>(state.range(2)));
+    run.tolerance  = 1e-4;
+    run.max_sweeps = 2000;
+    run.relaxation = state.range(3) / 10.0;
+    auto cell      = cohflow::bench::sheared_cell(run);
+
+    const auto   before = cell->summary();
+    const double strain = cell->strain();
+    for (auto _ : state)
+      for (int s = 0; s < 100; ++s)
+        cell->advance();
+    const auto  &after       = cell->summary();
+    const double steps       = double(after.steps - before.steps);
+    state.counters["strain"] = cell->strain() - strain;
+    state.counters["sweeps_per_step"] =
+      double(after.total_sweeps - before.total_sweeps) / steps;
+    state.counters["not_converged_share"] =
+      double(after.steps_not_converged - before.steps_not_converged) / steps;
+    // CPU seconds per unit strain = rate counter inverted.
+    state.counters["s_per_unit_strain"] =
+      benchmark::Counter(cell->strain() - strain,
+                         benchmark::Counter::kIsRate |
+                           benchmark::Counter::kInvert);
+  }
+} // namespace
+
+BENCHMARK(BM_ShearCost)
+  ->Args({1000, 100, 0, 10})
+  ->Args({1000, 100, 0, 14})
+  ->Args({1000, 100, 10, 10})
+  ->Args({1000, 100, 10, 14})
+  ->Args({1000, 10, 0, 10})
+  ->Args({1000, 10, 0, 14})
+  ->Args({1000, 10, 10, 10})
+  ->Args({1000, 10, 10, 14})
+  ->Iterations(2)
+  ->Unit(benchmark::kSecond);
+
+BENCHMARK_MAIN();
