@@ -91,6 +91,23 @@ namespace cohflow::dem
     f(general);
   }
 
+  std::string
+  describe(const SolverSummary &summary)
+  {
+    std::ostringstream s;
+    s << summary.steps << " steps, " << summary.mean_sweeps_per_step()
+      << " sweeps/step (max " << summary.max_sweeps_in_a_step << "), ";
+    if (summary.steps_not_converged == 0)
+      s << "all converged";
+    else
+      s << summary.steps_not_converged << " steps ("
+        << 100.0 * summary.steps_not_converged / summary.steps
+        << "%) NOT converged (worst residuals " << summary.worst_mean_residual
+        << " mean, " << summary.worst_max_residual << " max)";
+    s << ", " << summary.neighbour_rebuilds << " neighbour rebuilds";
+    return s.str();
+  }
+
   ContactDynamics::ContactDynamics(const SolverSettings &settings)
     : settings_(settings)
   {

@@ -355,12 +355,16 @@ namespace cohflow::dem
   }
 
   void
-  ShearCell::run_until(double strain, const Observer &on_record)
+  ShearCell::run_until(double          strain,
+                       const Observer &on_record,
+                       const Observer &on_step)
   {
     const double interval = parameters_.record_interval;
     while (strain_ < strain)
       {
         advance();
+        if (on_step)
+          on_step(*this);
         if (strain_ >= (n_records_ + 1) * interval)
           {
             ++n_records_;

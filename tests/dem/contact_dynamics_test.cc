@@ -294,3 +294,25 @@ TEST(ContactDynamics, OverlapRecoveryPushesOutGentlyOrNotAtAll)
         }
     }
 }
+
+TEST(ContactDynamics, SummarySaysLoudlyWhenStepsDidNotConverge)
+{
+  // A budget of one sweep cannot settle a dense pile of 3 disks on a wall.
+  auto settings           = tight_settings();
+  settings.max_sweeps     = 1;
+  settings.periodic_width = 4.0;
+  ContactDynamics engine(settings);
+  // Two disks resting on the wall disks below them, one on top of both.
+  engine.add_disk({0.5, 0.5}, 0.5, 1.0);
+  engine.add_disk({1.5, 0.5}, 0.5, 1.0);
+  engine.add_disk({1.0, 0.5 + std::sqrt(0.75)}, 0.5, 1.0);
+  add_fixed_row(engine, 4.0, -0.5);
+  engine.enable_gravity({0.0, -1.0});
+  engine.step();
+  // The first step starts from zero impulses: one sweep changes them all.
+  EXPECT_FALSE(engine.last_step().converged);
+  EXPECT_EQ(engine.last_step().sweeps, 1u);
+  EXPECT_GT(engine.summary().steps_not_converged, 0u);
+  EXPECT_NE(describe(engine.summary()).find("NOT converged"),
+            std::string::npos);
+}

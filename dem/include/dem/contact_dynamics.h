@@ -99,6 +99,12 @@ namespace cohflow::dem
     }
   };
 
+  /// One line for the run log, e.g. "12000 steps, 210.3 sweeps/step (max
+  /// 2000), 3 steps (0.025%) NOT converged (worst residuals 2e-4 mean,
+  /// 4e-3 max), 310 neighbour rebuilds".
+  std::string
+  describe(const SolverSummary &summary);
+
   /// Memory of the engine's arrays, for the performance notes.
   struct MemoryUse
   {

@@ -122,9 +122,13 @@ namespace cohflow::dem
 
     /// Steps until the accumulated strain reaches @p strain; calls
     /// @p on_record each time the strain passes a multiple of
-    /// record_interval (record 1 at one interval, ...).
+    /// record_interval (record 1 at one interval, ...), and @p on_step
+    /// after every step (e.g. to collect last_step() for the distribution
+    /// of sweeps per step).
     void
-    run_until(double strain, const Observer &on_record = {});
+    run_until(double          strain,
+              const Observer &on_record = {},
+              const Observer &on_step   = {});
 
     /// Runs to parameters().shear_strain.
     void
@@ -151,10 +155,17 @@ namespace cohflow::dem
     {
       return n_records_;
     }
+    /// Engine time (compaction included), in t0.
     double
     time() const
     {
       return engine_.time();
+    }
+    /// Time since the shear started, in t0.
+    double
+    shear_time() const
+    {
+      return engine_.time() - compaction_time_;
     }
     double
     width() const
