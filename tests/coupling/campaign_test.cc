@@ -1,4 +1,5 @@
 #include <coupling/campaign.h>
+#include <coupling/figures.h>
 #include <coupling/fits.h>
 
 #include <gtest/gtest.h>
@@ -6,6 +7,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <random>
 
 namespace fs = std::filesystem;
@@ -49,6 +51,9 @@ namespace
       r.values["packing_fraction"] = {0.8 - 0.3 * i + 0.002 * noise(rng),
                                       0.01,
                                       0.002};
+      const double ic              = cohesive_inertial_number(i, eta, 0.08);
+      r.values["coordination"]     = {3.6 - 3 * std::sqrt(ic), 0.2, 0.01};
+      r.values["anisotropy"]       = {0.1 + 0.6 * std::sqrt(ic), 0.05, 0.005};
       r.values["inertial_number"]  = {i, 0.01, 1e-4};
       r.values["adhesion_index"]   = {eta, 0.1, 1e-3};
       return r;
@@ -225,4 +230,24 @@ TEST(Campaign, RealShearCellGivesAPlausibleRecord)
   EXPECT_EQ(r.status == CellStatus::ok, r.reason.empty()) << r.reason;
   // Same task, same bits.
   EXPECT_TRUE(run_shear_cell(s, task).same_result(r));
+}
+
+TEST(Campaign, FiguresOfACalibratedTable)
+{
+  MicroModel    m;
+  RheologyTable t({0.001, 0.003, 0.01, 0.03, 0.1, 0.3}, {0, 5, 10, 20}, 1);
+  run_campaign(t, runner(m), {});
+  calibrate(t);
+  const fs::path dir = scratch("figures");
+  ASSERT_EQ(write_figures(t, dir), "");
+  for (const auto &name : figure_names())
+    {
+      ASSERT_TRUE(fs::exists(dir / name)) << name;
+      EXPECT_GT(fs::file_size(dir / name), 10000u) << name; // not blank
+      std::ifstream log(dir / fs::path(name).replace_extension(".log"));
+      std::string   text((std::istreambuf_iterator<char>(log)), {});
+      EXPECT_EQ(text.find("rror"), std::string::npos) << name << ": " << text;
+    }
+  // A failing gnuplot is reported, not thrown.
+  EXPECT_NE(write_figures(t, dir, "false"), "");
 }

@@ -1,0 +1,260 @@
+#include <coupling/figures.h>
+#include <coupling/fits.h>
+#include <coupling/output_directory.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace cohflow::coupling
+{
+  namespace
+  {
+    constexpr const char *data_name = "figures.dat";
+
+    std::string
+    number(double x)
+    {
+      if (!std::isfinite(x))
+        return "NaN";
+      std::ostringstream out;
+      out.precision(10);
+      out << x;
+      return out.str();
+    }
+
+    /// Fitted parameters by name (only from fits that succeeded).
+    std::map<std::string, double>
+    fitted(const RheologyTable &t)
+    {
+      std::map<std::string, double> p;
+      for (const auto &f : t.fits())
+        if (f.ok)
+          for (const auto &q : f.parameters)
+            p[q.name] = q.value;
+      return p;
+    }
+
+    double
+    get(const std::map<std::string, double> &p, const std::string &name)
+    {
+      const auto it = p.find(name);
+      return it == p.end() ? NAN : it->second;
+    }
+
+    /// One block per eta (gnuplot `index j`), one row per I with values.
+    std::string
+    figure_data(const RheologyTable &t, const std::map<std::string, double> &p)
+    {
+      const double alpha = std::isfinite(get(p, "alpha")) ? get(p, "alpha") : 0;
+      const double nu0 = get(p, "nu_max0"), eta0 = get(p, "eta0");
+      std::ostringstream out;
+      out << "# I_meas eta_target q/p std nu std c/(p eta) std Z std a_c std "
+             "Ic nu/nu_max std eta_meas\n";
+      for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+        {
+          const double eta_t = t.adhesion_indices()[j];
+          bool         any   = false;
+          for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
+            {
+              const auto pt = t.point(i, j);
+              if (pt.n_replicas_used == 0)
+                continue;
+              any               = true;
+              const auto  &f    = pt.fields;
+              const double im   = f.at("inertial_number").mean;
+              const double eta  = f.at("adhesion_index").mean;
+              const double nmax = nu0 / (1 + eta / eta0);
+              const auto  &c    = f.at("c_over_p");
+              const auto  &nu   = f.at("packing_fraction");
+              out << number(im) << ' ' << number(eta_t);
+              for (const char *q : {"q_over_p", "packing_fraction"})
+                out << ' ' << number(f.at(q).mean) << ' '
+                    << number(f.at(q).std);
+              out << ' ' << number(eta > 0 ? c.mean / eta : NAN) << ' '
+                  << number(eta > 0 ? c.std / eta : NAN);
+              for (const char *q : {"coordination", "anisotropy"})
+                out << ' ' << number(f.at(q).mean) << ' '
+                    << number(f.at(q).std);
+              out << ' ' << number(cohesive_inertial_number(im, eta, alpha))
+                  << ' ' << number(nu.mean / nmax) << ' '
+                  << number(nu.std / nmax) << ' ' << number(eta) << '\n';
+            }
+          if (!any) // keep the block numbering: one undefined row
+            out << "NaN " << number(eta_t) << " NaN NaN NaN NaN NaN NaN NaN "
+                << "NaN NaN NaN NaN NaN NaN NaN\n";
+          out << "\n\n";
+        }
+      return out.str();
+    }
+
+    std::string
+    header(const RheologyTable &t, const std::map<std::string, double> &p)
+    {
+      std::ostringstream out;
+      out << "# Written by cohflow (coupling/figures.cc); gnuplot -e "
+             "\"outfile='x.png'\" this.gp\n"
+          << "if (!exists('outfile')) outfile = 'figure.png'\n"
+          << "set terminal pngcairo size 900,650 enhanced font 'Sans,12'\n"
+          << "set output outfile\n"
+          << "data = '" << data_name << "'\n"
+          << "N = " << t.adhesion_indices().size() << "\n"
+          << "etas = '";
+      for (double e : t.adhesion_indices())
+        out << number(e) << ' ';
+      out << "'\neta(j) = real(word(etas, j))\n"
+          << "set key left top\nset grid\nset bars small\n";
+      for (const char *name :
+           {"mu1", "mu2", "I0", "k0", "beta", "alpha", "nu_max0", "eta0"})
+        out << name << " = " << number(get(p, name)) << "\n";
+      out << "if (alpha != alpha) alpha = 0\n"
+          << "mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)\n"
+          << "cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))\n"
+          << "# (P4) with I = Ic sqrt(1 + alpha eta): the analytic q/p(Ic)\n"
+          << "qp(Ic, e) = mu(Ic*sqrt(1 + alpha*e)) + cp(Ic, e)*sqrt(1 - "
+             "mu(Ic*sqrt(1 + alpha*e))**2)\n"
+          << "label(j) = sprintf('{/Symbol h} = %g', eta(j))\n";
+      return out.str();
+    }
+
+    /// Per-eta points with error bars: x column, y column, std column.
+    std::string
+    points(int x, int y, int err, int first = 1)
+    {
+      std::ostringstream out;
+      out << "for [j=" << first << ":N] data index (j-1) using " << x << ":"
+          << y << ":" << err << " with yerrorbars pt 7 ps 1.2 lc j title "
+          << "label(j)";
+      return out.str();
+    }
+
+    struct Figure
+    {
+      std::string name;
+      std::string body;
+    };
+
+    std::vector<Figure>
+    figures(const std::map<std::string, double> &p)
+    {
+      const bool          mu_ok  = std::isfinite(get(p, "mu1"));
+      const bool          coh_ok = std::isfinite(get(p, "k0"));
+      std::vector<Figure> f;
+      f.push_back(
+        {"fig3a_q_over_p",
+         "set logscale x\nset xlabel 'I'\nset ylabel 'q/p'\n"
+         "set title 'q/p vs I (error bars: std over records)'\nplot " +
+           points(1, 3, 4) +
+           (mu_ok ?
+              ", mu(x) with lines lw 2 lc 'black' title sprintf('{/Symbol "
+              "m}(I): {/Symbol m}_1 = %.3f, {/Symbol m}_2 = %.3f, I_0 = "
+              "%.3f', mu1, mu2, I0)" :
+              "") +
+           "\n"});
+      f.push_back({"fig3b_packing_fraction",
+                   "set logscale x\nset xlabel 'I'\nset ylabel '{/Symbol n}'\n"
+                   "set key left bottom\n"
+                   "set title 'packing fraction vs I'\nplot " +
+                     points(1, 5, 6) + "\n"});
+      f.push_back({"fig4_cohesion",
+                   "set logscale x\nset xlabel 'I'\nset ylabel 'c/(p "
+                   "{/Symbol h})'\nset key right top\n"
+                   "set title 'cohesion (P4, consistent form) vs I'\nplot " +
+                     points(1, 7, 8, 2) + "\n"});
+      f.push_back({"fig5_texture",
+                   "set multiplot layout 1,2\nset logscale x\nset xlabel "
+                   "'I'\nset key right top\nset ylabel 'Z'\nset title "
+                   "'coordination number'\nplot " +
+                     points(1, 9, 10) +
+                     "\nset ylabel 'a_c'\nset key left top\nset title "
+                     "'contact anisotropy'\nplot " +
+                     points(1, 11, 12) + "\nunset multiplot\n"});
+      f.push_back(
+        {"fig6_collapse",
+         "set terminal pngcairo size 1100,850 enhanced font 'Sans,11'\n"
+         "set output outfile\nset multiplot layout 2,2 title "
+         "sprintf('collapse vs I_c = I/sqrt(1 + {/Symbol a h}), {/Symbol "
+         "a} = %.3f', alpha)\nset logscale x\nset xlabel 'I_c'\n"
+         "set key right top\nset ylabel 'c/(p {/Symbol h})'\nplot " +
+           points(13, 7, 8, 2) +
+           (coh_ok ? ", cp(x, 1) with lines dt 2 lw 2 lc 'black' title "
+                     "sprintf('eq. 8: k_0 = %.3f, {/Symbol b} = %.2f', k0, "
+                     "beta)" :
+                     "") +
+           "\nset key left bottom\nset ylabel '{/Symbol n}/{/Symbol "
+           "n}_{max}({/Symbol h})'\nplot " +
+           points(13, 14, 15) + "\nset key right top\nset ylabel 'Z'\nplot " +
+           points(13, 9, 10) + "\nset key left top\nset ylabel 'a_c'\nplot " +
+           points(13, 11, 12) + "\nunset multiplot\n"});
+      f.push_back({"fig7_q_over_p_vs_Ic",
+                   "set logscale x\nset xlabel 'I_c'\nset ylabel 'q/p'\n"
+                   "set title 'q/p vs I_c with the analytic estimates "
+                   "(P4, P6, P8)'\nset samples 300\nplot " +
+                     points(13, 3, 4) +
+                     (mu_ok && coh_ok ?
+                        ", for [j=1:N] qp(x, eta(j)) with lines lw 1.5 lc j "
+                        "notitle" :
+                        "") +
+                     "\n"});
+      return f;
+    }
+
+    /// Writes @p name.gp and renders @p name.png through a temporary file.
+    void
+    render(const std::filesystem::path &dir,
+           const std::string           &name,
+           const std::string           &script,
+           const std::string           &gnuplot)
+    {
+      const auto gp = dir / (name + ".gp");
+      write_text_atomically(gp, script);
+      write_atomically(
+        dir / (name + ".png"), [&](const std::filesystem::path &temporary) {
+          const std::string command =
+            "cd '" + dir.string() + "' && " + gnuplot + " -e \"outfile='" +
+            temporary.filename().string() + "'\" '" + gp.filename().string() +
+            "' > '" + name + ".log' 2>&1";
+          if (std::system(command.c_str()) != 0 ||
+              !std::filesystem::exists(temporary))
+            throw std::runtime_error("gnuplot ('" + gnuplot +
+                                     "') failed or is not installed; see " +
+                                     (dir / (name + ".log")).string());
+        });
+    }
+  } // namespace
+
+  const std::vector<std::string> &
+  figure_names()
+  {
+    static const std::vector<std::string> names = [] {
+      std::vector<std::string> n;
+      for (const auto &f : figures({}))
+        n.push_back(f.name + ".png");
+      return n;
+    }();
+    return names;
+  }
+
+  std::string
+  write_figures(const RheologyTable         &table,
+                const std::filesystem::path &directory,
+                const std::string           &gnuplot)
+  {
+    try
+      {
+        std::filesystem::create_directories(directory);
+        const auto p = fitted(table);
+        write_text_atomically(directory / data_name, figure_data(table, p));
+        const std::string head = header(table, p);
+        for (const auto &f : figures(p))
+          render(directory, f.name, head + f.body, gnuplot);
+      }
+    catch (const std::exception &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+} // namespace cohflow::coupling
