@@ -1,7 +1,8 @@
 // Cost of shearing, single core, from a cached sheared state: CPU seconds
 // per unit strain, sweeps per step and the share of steps that exhaust the
 // sweep budget, at tolerance 1e-4, for I, eta and the NLGS relaxation.
-// Arguments: Np, 1000 I, eta, 10 omega.
+// Arguments: Np, 1000 I, eta, 10 omega, alternate sweep directions (0/1),
+// drop the bound on the maximum residual (0/1).
 
 #include <benchmark/benchmark.h>
 
@@ -16,10 +17,13 @@ namespace
       cohflow::bench::benchmark_cell(static_cast<unsigned int>(state.range(0)),
                                      state.range(1) / 1000.0,
                                      static_cast<double>(state.range(2)));
-    run.tolerance  = 1e-4;
-    run.max_sweeps = 2000;
-    run.relaxation = state.range(3) / 10.0;
-    auto cell      = cohflow::bench::sheared_cell(run);
+    run.tolerance                  = 1e-4;
+    run.max_sweeps                 = 2000;
+    run.relaxation                 = state.range(3) / 10.0;
+    run.alternate_sweep_directions = state.range(4) != 0;
+    auto cell                      = cohflow::bench::sheared_cell(run);
+    if (state.range(5) != 0)
+      cell->engine().settings().max_to_mean_ratio = 1e300;
 
     const auto   before = cell->summary();
     const double strain = cell->strain();
@@ -42,14 +46,17 @@ namespace
 } // namespace
 
 BENCHMARK(BM_ShearCost)
-  ->Args({1000, 100, 0, 10})
-  ->Args({1000, 100, 0, 14})
-  ->Args({1000, 100, 10, 10})
-  ->Args({1000, 100, 10, 14})
-  ->Args({1000, 10, 0, 10})
-  ->Args({1000, 10, 0, 14})
-  ->Args({1000, 10, 10, 10})
-  ->Args({1000, 10, 10, 14})
+  ->Args({1000, 100, 0, 10, 0, 0})
+  ->Args({1000, 100, 0, 14, 0, 0})
+  ->Args({1000, 100, 0, 16, 0, 0})
+  ->Args({1000, 100, 0, 10, 1, 0})
+  ->Args({1000, 100, 0, 10, 0, 1})
+  ->Args({1000, 100, 10, 10, 0, 0})
+  ->Args({1000, 100, 10, 14, 0, 0})
+  ->Args({1000, 10, 0, 10, 0, 0})
+  ->Args({1000, 10, 0, 14, 0, 0})
+  ->Args({1000, 10, 10, 10, 0, 0})
+  ->Args({1000, 10, 10, 14, 0, 0})
   ->Iterations(2)
   ->Unit(benchmark::kSecond);
 
