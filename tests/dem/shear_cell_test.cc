@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -188,4 +189,32 @@ TEST(ShearCell, AdhesionOffEqualsZeroAdhesionThroughTheCohesivePath)
   advance(plain, 300);
   advance(cohesive, 300);
   expect_identical(plain.snapshot(), cohesive.snapshot());
+}
+
+TEST(ShearCell, ShearStartsFromTheLinearProfileAtTheTargetI)
+{
+  ShearCell cell(tiny_cell());
+  cell.prepare();
+  const double h = cell.height(), v = cell.top_wall_velocity();
+  EXPECT_DOUBLE_EQ(v, 0.2 * h); // v_x = I H from the compacted height
+  const auto snap = cell.snapshot();
+  for (std::size_t d = 0; d < snap.n_disks(); ++d)
+    {
+      if (snap.is_wall[d])
+        continue;
+      const double s =
+        std::clamp((snap.position[d].y() - cell.bottom_surface()) / h,
+                   0.0,
+                   1.0);
+      EXPECT_DOUBLE_EQ(snap.velocity[d].x(), v * s) << "disk " << d;
+    }
+  // One record per interval, one observer call per step.
+  int steps = 0, records = 0;
+  cell.run_until(
+    0.5,
+    [&](const ShearCell &) { ++records; },
+    [&](const ShearCell &) { ++steps; });
+  EXPECT_EQ(records, 2);
+  EXPECT_EQ(std::uint64_t(steps), cell.summary().steps);
+  EXPECT_NEAR(cell.shear_time(), steps * 2e-3, 1e-9);
 }
