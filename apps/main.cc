@@ -14,6 +14,14 @@
 #include "info.h"
 #include "verb.h"
 
+namespace cohflow::apps
+{
+  /// `cohflow table info|export|plot T.h5`: reads a rheology table (no
+  /// parameter file). Sets @p exit_code (2 for a user error).
+  void
+  add_table_command(CLI::App &cli, int &exit_code);
+} // namespace cohflow::apps
+
 int
 main(int argc, char **argv)
 {
@@ -30,6 +38,8 @@ main(int argc, char **argv)
 
   cli.add_subcommand("info", "print versions of cohflow and its libraries")
     ->callback([] { apps::print_info(std::cout); });
+  int table_exit_code = 0;
+  apps::add_table_command(cli, table_exit_code); // verb_table.cc
 
   auto                             verbs = apps::make_verbs();
   std::vector<apps::DriverOptions> options(verbs.size());
@@ -54,6 +64,7 @@ main(int argc, char **argv)
       sub->add_flag("--print-parameters",
                     o.print_parameters,
                     "print the documented default parameter file and exit");
+      verb.add_options(*sub);
       sub->callback(
         [&verb, &o, &exit_code] { exit_code = apps::drive(verb, o); });
     }
@@ -71,5 +82,5 @@ main(int argc, char **argv)
       std::cerr << "cohflow: error: " << e.what() << std::endl;
       return 1;
     }
-  return exit_code;
+  return exit_code != 0 ? exit_code : table_exit_code;
 }

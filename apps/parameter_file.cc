@@ -1,5 +1,7 @@
 #include "parameter_file.h"
 
+// property_tree pulls in boost/bind.hpp; silence its deprecation message.
+#define BOOST_BIND_GLOBAL_PLACEHOLDERS
 #include <boost/property_tree/json_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
 
@@ -65,7 +67,8 @@ namespace cohflow::apps
       for (std::size_t i = 0; i < s.size(); ++i)
         if (s[i] == '_' && i + 2 < s.size())
           {
-            out += static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
+            out +=
+              static_cast<char>(std::stoi(s.substr(i + 1, 2), nullptr, 16));
             i += 2;
           }
         else
@@ -83,11 +86,12 @@ namespace cohflow::apps
         {
           if (!first)
             out << '\n';
-          first = false;
+          first                  = false;
           const std::string name = demangle(key);
           if (node.count("value") > 0)
             {
-              std::istringstream doc(node.get<std::string>("documentation", ""));
+              std::istringstream doc(
+                node.get<std::string>("documentation", ""));
               for (std::string line; std::getline(doc, line);)
                 out << indent << "# " << line << '\n';
               out << indent << "# Allowed: "
