@@ -1,7 +1,9 @@
+// property_tree's JSON parser pulls in boost/bind.hpp, whose deprecation
+// message fires unless this is defined before the first boost header.
+#define BOOST_BIND_GLOBAL_PLACEHOLDERS
+
 #include "parameter_file.h"
 
-// property_tree pulls in boost/bind.hpp; silence its deprecation message.
-#define BOOST_BIND_GLOBAL_PLACEHOLDERS
 #include <boost/property_tree/json_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
 
