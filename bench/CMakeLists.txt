@@ -6,6 +6,4 @@ foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(bench_${name} ${source})
   target_link_libraries(bench_${name} PRIVATE cohflow_coupling benchmark::benchmark)
-  # The Release flags are empty in this project (see dem/CMakeLists.txt).
-  target_compile_options(bench_${name} PRIVATE $<$<CONFIG:Release>:-O3>)
 endforeach()

@@ -4,8 +4,3 @@ add_library(cohflow_dem STATIC ${COHFLOW_DEM_SOURCES})
 target_include_directories(cohflow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cohflow_dem PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(cohflow_dem PRIVATE -Wall -Wextra)
-# deal_ii_initialize_cached_variables() leaves CMAKE_CXX_FLAGS_RELEASE empty,
-# and deal.II's flags only reach targets passed to deal_ii_setup_target: a
-# Release build of this deal.II-free library would otherwise be -O0.
-target_compile_options(cohflow_dem PRIVATE $<$<CONFIG:Release>:-O3>)
-target_compile_definitions(cohflow_dem PRIVATE $<$<CONFIG:Release>:NDEBUG>)
