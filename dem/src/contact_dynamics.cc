@@ -424,6 +424,53 @@ namespace cohflow::dem
     return std::max(0.0, w);
   }
 
+  ContactDynamics::ContactFrame
+  ContactDynamics::frame(std::size_t i,
+                         std::size_t j,
+                         double      nx,
+                         double      ny) const
+  {
+    const double tx = -ny, ty = nx;
+    const auto   a = disk_.body[i], b = disk_.body[j];
+    const double ri = disk_.radius[i], rj = disk_.radius[j];
+    // Lever arms from each body's centre to the contact point; exact zeros
+    // for plain disks so that their W_nt is exactly zero.
+    ContactFrame f{0, ri, 0, -rj, {}, false};
+    if (body_.is_cluster[a])
+      {
+        const auto [ox, oy] = rotated_offset(i);
+        f.a_n               = cross(ox + ri * nx, oy + ri * ny, nx, ny);
+        f.a_t               = cross(ox + ri * nx, oy + ri * ny, tx, ty);
+      }
+    if (body_.is_cluster[b])
+      {
+        const auto [ox, oy] = rotated_offset(j);
+        f.b_n               = cross(ox - rj * nx, oy - rj * ny, nx, ny);
+        f.b_t               = cross(ox - rj * nx, oy - rj * ny, tx, ty);
+      }
+    f.general = !(body_.simple_disk[a] && body_.simple_disk[b]);
+    if (!f.general)
+      {
+        const double m = body_.inv_mass_x[a] + body_.inv_mass_x[b];
+        f.w            = {m,
+                          0,
+                          m + body_.inv_inertia[a] * ri * ri +
+                            body_.inv_inertia[b] * rj * rj};
+        return f;
+      }
+    const auto block = [&](std::size_t body, double ln, double lt) {
+      const double mx = body_.inv_mass_x[body];
+      const double my = body_.inv_mass_y[body];
+      const double jj = body_.inv_inertia[body];
+      return LocalDelassus{mx * nx * nx + my * ny * ny + jj * ln * ln,
+                           mx * nx * tx + my * ny * ty + jj * ln * lt,
+                           mx * tx * tx + my * ty * ty + jj * lt * lt};
+    };
+    const auto wa = block(a, f.a_n, f.a_t), wb = block(b, f.b_n, f.b_t);
+    f.w = {wa.nn + wb.nn, wa.nt + wb.nt, wa.tt + wb.tt};
+    return f;
+  }
+
   template <bool adhesion>
   void
   ContactDynamics::build_contacts()
@@ -448,66 +495,26 @@ namespace cohflow::dem
             pair_.r_n[p] = pair_.r_t[p] = 0; // no stale warm start later
             continue;
           }
-        const double nx = dx / dist, ny = dy / dist, tx = -ny, ty = nx;
-
-        // Lever arms from each body's centre to the contact point; exact
-        // zeros for plain disks so that their W_nt is exactly zero.
-        double a_n = 0, a_t = ri, b_n = 0, b_t = -rj;
-        if (body_.is_cluster[a])
-          {
-            const auto [ox, oy] = rotated_offset(i);
-            a_n                 = cross(ox + ri * nx, oy + ri * ny, nx, ny);
-            a_t                 = cross(ox + ri * nx, oy + ri * ny, tx, ty);
-          }
-        if (body_.is_cluster[b])
-          {
-            const auto [ox, oy] = rotated_offset(j);
-            b_n                 = cross(ox - rj * nx, oy - rj * ny, nx, ny);
-            b_t                 = cross(ox - rj * nx, oy - rj * ny, tx, ty);
-          }
-        const bool general = !(body_.simple_disk[a] && body_.simple_disk[b]);
-        double     w_nn, w_nt, w_tt;
-        if (!general)
-          {
-            const double m = body_.inv_mass_x[a] + body_.inv_mass_x[b];
-            w_nn           = m;
-            w_nt           = 0;
-            w_tt           = m + body_.inv_inertia[a] * ri * ri +
-                   body_.inv_inertia[b] * rj * rj;
-          }
-        else
-          {
-            const auto block = [&](std::size_t body, double ln, double lt) {
-              const double mx = body_.inv_mass_x[body];
-              const double my = body_.inv_mass_y[body];
-              const double jj = body_.inv_inertia[body];
-              return LocalDelassus{mx * nx * nx + my * ny * ny + jj * ln * ln,
-                                   mx * nx * tx + my * ny * ty + jj * ln * lt,
-                                   mx * tx * tx + my * ty * ty + jj * lt * lt};
-            };
-            const auto wa = block(a, a_n, a_t), wb = block(b, b_n, b_t);
-            w_nn = wa.nn + wb.nn;
-            w_nt = wa.nt + wb.nt;
-            w_tt = wa.tt + wb.tt;
-          }
+        const double nx = dx / dist, ny = dy / dist;
+        const auto   f = frame(i, j, nx, ny);
         contact_.pair.push_back(static_cast<std::uint32_t>(p));
         contact_.a.push_back(a);
         contact_.b.push_back(b);
         contact_.nx.push_back(nx);
         contact_.ny.push_back(ny);
-        contact_.a_n.push_back(a_n);
-        contact_.a_t.push_back(a_t);
-        contact_.b_n.push_back(b_n);
-        contact_.b_t.push_back(b_t);
-        contact_.w_nn.push_back(w_nn);
-        contact_.w_nt.push_back(w_nt);
-        contact_.w_tt.push_back(w_tt);
+        contact_.a_n.push_back(f.a_n);
+        contact_.a_t.push_back(f.a_t);
+        contact_.b_n.push_back(f.b_n);
+        contact_.b_t.push_back(f.b_t);
+        contact_.w_nn.push_back(f.w.nn);
+        contact_.w_nt.push_back(f.w.nt);
+        contact_.w_tt.push_back(f.w.tt);
         contact_.approach.push_back(
           (gap > 0 ? gap : settings_.overlap_recovery * gap) / (theta * h));
         contact_.gap.push_back(gap);
         contact_.r_n.push_back(pair_.r_n[p]);
         contact_.r_t.push_back(pair_.r_t[p]);
-        contact_.general.push_back(general);
+        contact_.general.push_back(f.general);
         if constexpr (adhesion)
           contact_.cohesion.push_back(gap <= adhesion_gap_tolerance_ ?
                                         fc_scale * std::sqrt(ri * rj) :

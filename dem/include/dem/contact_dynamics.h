@@ -13,6 +13,7 @@
 // external force) or velocity-driven (its velocity is imposed and contact
 // impulses do not change it).
 
+#include <dem/local_solver.h>
 #include <dem/snapshot.h>
 
 #include <cstdint>
@@ -374,6 +375,15 @@ namespace cohflow::dem
                   double      dx,
                   double      dy,
                   double      dist) const;
+    /// Lever-arm terms and Delassus block of the contact of disks i, j.
+    struct ContactFrame
+    {
+      double        a_n, a_t, b_n, b_t;
+      LocalDelassus w;
+      bool          general;
+    };
+    ContactFrame
+    frame(std::size_t i, std::size_t j, double nx, double ny) const;
     template <bool adhesion>
     void
     build_contacts();
