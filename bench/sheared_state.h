@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 namespace cohflow::bench
 {
@@ -37,11 +38,16 @@ namespace cohflow::bench
     {
       std::ifstream cached(name.str(), std::ios::binary);
       if (cached)
-        {
-          auto cell = std::make_unique<dem::ShearCell>(run);
-          cell->load_state(cached);
-          return cell;
-        }
+        try
+          {
+            auto cell = std::make_unique<dem::ShearCell>(run);
+            cell->load_state(cached);
+            return cell;
+          }
+        catch (const std::runtime_error &e)
+          {
+            std::cerr << name.str() << ": " << e.what() << "; rebuilding\n";
+          }
     }
     std::cerr << "preparing " << name.str() << '\n';
     dem::ShearCell cell(

@@ -108,6 +108,25 @@ namespace cohflow::dem
     return s.str();
   }
 
+  std::string
+  describe_sweep_distribution(const SolverSummary &summary)
+  {
+    std::ostringstream s;
+    s.precision(3);
+    const auto &bins = summary.sweeps_histogram;
+    for (std::size_t k = 0; k < bins.size(); ++k)
+      if (bins[k] > 0)
+        {
+          s << (s.tellp() > 0 ? " " : "") << '[' << (1u << k) << ',';
+          if (k + 1 < bins.size())
+            s << (2u << k);
+          else
+            s << "inf";
+          s << "): " << 100.0 * bins[k] / summary.steps << '%';
+        }
+    return s.str();
+  }
+
   ContactDynamics::ContactDynamics(const SolverSettings &settings)
     : settings_(settings)
   {
@@ -643,6 +662,7 @@ namespace cohflow::dem
     last_step_ = stats;
     ++summary_.steps;
     summary_.total_sweeps += stats.sweeps;
+    summary_.add_step(stats.sweeps);
     summary_.max_sweeps_in_a_step =
       std::max(summary_.max_sweeps_in_a_step, stats.sweeps);
     if (!stats.converged)

@@ -312,7 +312,25 @@ TEST(ContactDynamics, SummarySaysLoudlyWhenStepsDidNotConverge)
   // The first step starts from zero impulses: one sweep changes them all.
   EXPECT_FALSE(engine.last_step().converged);
   EXPECT_EQ(engine.last_step().sweeps, 1u);
+  EXPECT_EQ(engine.summary().sweeps_histogram[0], 1u); // one step, 1 sweep
   EXPECT_GT(engine.summary().steps_not_converged, 0u);
   EXPECT_NE(describe(engine.summary()).find("NOT converged"),
             std::string::npos);
+}
+
+TEST(ContactDynamics, SweepHistogramBinsByPowersOfTwo)
+{
+  SolverSummary summary;
+  for (const unsigned int sweeps : {1u, 2u, 3u, 4u, 7u, 8u, 2000u, 100000u})
+    summary.add_step(sweeps);
+  EXPECT_EQ(summary.sweeps_histogram[0], 1u);  // 1
+  EXPECT_EQ(summary.sweeps_histogram[1], 2u);  // 2, 3
+  EXPECT_EQ(summary.sweeps_histogram[2], 2u);  // 4, 7
+  EXPECT_EQ(summary.sweeps_histogram[3], 1u);  // 8
+  EXPECT_EQ(summary.sweeps_histogram[10], 1u); // 1024 <= 2000 < 2048
+  EXPECT_EQ(summary.sweeps_histogram[15], 1u); // overflow bin
+  summary.steps = 8;
+  EXPECT_EQ(describe_sweep_distribution(summary),
+            "[1,2): 12.5% [2,4): 25% [4,8): 25% [8,16): 12.5% "
+            "[1024,2048): 12.5% [32768,inf): 12.5%");
 }

@@ -16,6 +16,7 @@
 #include <dem/local_solver.h>
 #include <dem/snapshot.h>
 
+#include <array>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -92,6 +93,18 @@ namespace cohflow::dem
     double        worst_mean_residual  = 0;
     double        worst_max_residual   = 0;
     std::uint64_t neighbour_rebuilds   = 0;
+    /// Distribution of sweeps per step: entry k counts the steps that took
+    /// [2^k, 2^(k+1)) sweeps (the last entry: 2^15 and more).
+    std::array<std::uint64_t, 16> sweeps_histogram{};
+
+    void
+    add_step(unsigned int sweeps)
+    {
+      unsigned int k = 0;
+      while (k + 1 < sweeps_histogram.size() && (2u << k) <= sweeps)
+        ++k;
+      ++sweeps_histogram[k];
+    }
 
     double
     mean_sweeps_per_step() const
@@ -105,6 +118,11 @@ namespace cohflow::dem
   /// 4e-3 max), 310 neighbour rebuilds".
   std::string
   describe(const SolverSummary &summary);
+
+  /// The non-empty bins of the sweeps-per-step histogram as
+  /// "[lo,hi): share%" items, e.g. "[128,256): 61.2% [256,512): 38.8%".
+  std::string
+  describe_sweep_distribution(const SolverSummary &summary);
 
   /// Memory of the engine's arrays, for the performance notes.
   struct MemoryUse
