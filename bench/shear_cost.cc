@@ -30,8 +30,13 @@ namespace
     for (auto _ : state)
       for (int s = 0; s < 100; ++s)
         cell->advance();
-    const auto  &after       = cell->summary();
-    const double steps       = double(after.steps - before.steps);
+    const auto  &after    = cell->summary();
+    const double steps    = double(after.steps - before.steps);
+    auto         measured = after; // the histogram of the measured steps
+    measured.steps -= before.steps;
+    for (std::size_t k = 0; k < measured.sweeps_histogram.size(); ++k)
+      measured.sweeps_histogram[k] -= before.sweeps_histogram[k];
+    state.SetLabel(cohflow::dem::describe_sweep_distribution(measured));
     state.counters["strain"] = cell->strain() - strain;
     state.counters["sweeps_per_step"] =
       double(after.total_sweeps - before.total_sweeps) / steps;
