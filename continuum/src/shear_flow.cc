@@ -879,6 +879,10 @@ namespace cohflow::continuum
           << ',' << pt.I << ',' << pt.viscosity << ',' << pt.shear_rate << ','
           << pt.stress << ',' << pt.yield_stress << '\n';
     coupling::write_text_atomically(dir / "profile.csv", csv.str());
+    // The same table whitespace-separated (numdiff, awk, gnuplot).
+    std::string dat = "# " + csv.str();
+    std::replace(dat.begin(), dat.end(), ',', ' ');
+    coupling::write_text_atomically(dir / "profile.dat", dat);
     coupling::write_text_atomically(dir / "summary.json", summary.to_json());
     coupling::write_text_atomically(dir / "summary.txt", summary.to_text());
 
@@ -919,20 +923,25 @@ namespace cohflow::continuum
       return "no steady flow at this angle/width: the driving stress exceeds "
              "tau(I) for every I at some depth (tan(theta) >= mu2 or "
              "m W >= mu2).";
-    // Flow curve along the sheared part of the reference profile.
-    for (const auto &pt : reference_profile.points)
-      if (!pt.plug && pt.pressure > 0)
-        {
-          const auto check =
-            law.check_flow_curve(pt.pressure, 1e-5, std::max(1e-4, 4 * pt.I));
-          if (!check.monotone)
-            {
-              notes = check.message() +
-                      " (first met at p = " + std::to_string(pt.pressure) +
-                      " Pa). ";
-              break;
-            }
-        }
+    // Flow curve tau(I) at fixed p along the layer: decreasing where the
+    // material shears makes the problem ill-posed; inside a plug it only
+    // matters if the plug starts to yield.
+    const auto       &points = reference_profile.points;
+    const std::size_t stride = std::max<std::size_t>(1, points.size() / 200);
+    std::string       sheared, unsheared;
+    for (std::size_t i = 0; i < points.size(); i += stride)
+      {
+        const auto &pt    = points[i];
+        const auto  check = law.check_flow_curve(pt.pressure, 1e-5, 1.0, 100);
+        if (check.monotone)
+          continue;
+        std::string &note = pt.plug ? unsheared : sheared;
+        if (note.empty())
+          note = check.message() + " (at p = " + std::to_string(pt.pressure) +
+                 " Pa" + (pt.plug ? ", where the material is unsheared" : "") +
+                 "). ";
+      }
+    notes = sheared + unsheared;
     if (reference_profile.multiple_roots)
       notes += "several inertial numbers balance the stress at some depth. ";
     return notes;

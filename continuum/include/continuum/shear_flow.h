@@ -76,8 +76,10 @@ namespace cohflow::continuum
     double       pressure_floor        = 1e-6;
     unsigned int picard_iterations     = 3;
     unsigned int max_newton_iterations = 40;
-    double       tolerance             = 1e-8; ///< ||R|| / ||F||
-    double       linear_tolerance      = 1e-8; ///< relative, per solve
+    /// On ||R|| / ||F||. Round-off puts a floor near 1e-16 times the
+    /// viscosity contrast (plug tau_y/epsilon against the flowing layer).
+    double tolerance        = 1e-7;
+    double linear_tolerance = 1e-8; ///< relative, per solve
     /// The tangent keeps at least this fraction of eta_eff as its smallest
     /// eigenvalue (positive-definite safeguard where the flow curve
     /// decreases). Granular flow curves are flat, d ln tau / d ln I ~ I/I0,

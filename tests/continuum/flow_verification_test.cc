@@ -1,0 +1,142 @@
+// The continuum solver against physics: closed forms, the semi-analytic
+// profile, convergence under refinement and as epsilon -> 0.
+#include <coupling/rheology_analytic.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "flow_cases.h"
+
+using namespace cohflow;
+using namespace cohflow::testing;
+
+TEST(FlowVerification, BagnoldConvergesAtTheExpectedOrder)
+{
+  // u ~ h^1.5 - (h - z)^1.5 has u'' ~ (h - z)^-1/2 at the free surface: u is
+  // in H^s only for s < 2, so Q2 converges in L2 at order 2 (not 3) on
+  // uniform meshes: the best approximation on the top cell of size H is
+  // H^1.5 * H^0.5.
+  std::vector<double> errors, sizes;
+  for (unsigned int r = 1; r <= 4; ++r)
+    {
+      const auto s = bagnold_case(r).run();
+      ASSERT_TRUE(s.converged) << s.diagnosis;
+      EXPECT_EQ(s.reference, "Bagnold closed form");
+      errors.push_back(s.reference_l2_error);
+      sizes.push_back(0.04 / (4 << r));
+    }
+  for (std::size_t i = 1; i < errors.size(); ++i)
+    {
+      const double order =
+        std::log(errors[i - 1] / errors[i]) / std::log(sizes[i - 1] / sizes[i]);
+      // Order 2 expected; 1.8 leaves room for the pre-asymptotic range.
+      EXPECT_GT(order, 1.8) << "refinement " << i;
+      EXPECT_LT(order, 2.6) << "refinement " << i;
+    }
+  // 64 cells in depth: the error is below 1e-5 (measured 2e-6).
+  EXPECT_LT(errors.back(), 1e-5);
+}
+
+TEST(FlowVerification, BagnoldSurfaceVelocityAndMeanVelocity)
+{
+  const auto   c  = bagnold_case(3);
+  const auto   s  = c.run();
+  const auto   l  = c.law();
+  const double us = coupling::bagnold_velocity(
+    l->coefficients(), l->grains(), 0.04, c.theta(), 0.6, 9.81, 0.04);
+  // Nodal values of Q2 are accurate to ~ the L2 error (1e-5 here).
+  EXPECT_NEAR(s.surface_velocity, us, 1e-4 * us);
+  // Mean velocity = 3/5 of the surface velocity (flux per unit width / h).
+  EXPECT_NEAR(s.flux / 0.04, 0.6 * us, 1e-4 * us);
+  EXPECT_LT(s.plug_thickness, 1e-3 * 0.04);
+  EXPECT_TRUE(s.flowing);
+}
+
+TEST(FlowVerification, ConstantCohesionPlugThickness)
+{
+  auto c                                      = constant_cohesion_case(40);
+  c.problem.discretization.global_refinements = 4;
+  const auto   s                              = c.run();
+  const double zp = coupling::constant_cohesion_plug_thickness(
+    40, c.rho_b(), 9.81, c.theta(), 0.29);
+  ASSERT_TRUE(s.converged) << s.diagnosis;
+  // The plug edge is where the FE stress crosses the yield stress, inside
+  // the cell with the kink of u: measured 2.7 % low with 32 cells, 0.3 %
+  // with 64 and 128 cells (zeta_p = 17.0 mm); 1 % at 64 cells.
+  EXPECT_NEAR(s.plug_thickness, zp, 0.01 * zp);
+  // The velocity matches the semi-analytic profile (kink at the plug edge:
+  // O(H^1.5) convergence; 1e-3 relative at this resolution).
+  EXPECT_LT(s.reference_l2_error, 1e-3);
+}
+
+TEST(FlowVerification, NoFlowBelowTheCohesiveHStop)
+{
+  const double zp = coupling::constant_cohesion_plug_thickness(
+    40, 1500, 9.81, 25 * pi / 180, 0.29);
+  const auto c = constant_cohesion_case(40, 0.8 * zp);
+  const auto s = c.run();
+  EXPECT_FALSE(s.flowing);
+  EXPECT_NE(s.diagnosis.find("no flow"), std::string::npos) << s.diagnosis;
+  // A regularized plug creeps at gammadot <~ epsilon: u_s <= epsilon h
+  // times O(1) (tau/(tau_y - tau) stays below 5 here).
+  EXPECT_LT(s.surface_velocity, 5 * 1e-3 * 0.8 * zp);
+  EXPECT_TRUE(std::isfinite(s.surface_velocity));
+}
+
+TEST(FlowVerification, VerticalChuteClosedForm)
+{
+  const auto   c  = chute_case();
+  const auto   s  = c.run();
+  const double xc = 0.29 * 500 / (c.rho_b() * 9.81);
+  ASSERT_TRUE(s.converged) << s.diagnosis;
+  EXPECT_EQ(s.reference, "vertical chute closed form");
+  // Plug half-width mu1 P/(rho_b g) = 9.85 mm to 1 % (stress crossing).
+  EXPECT_NEAR(s.plug_thickness, xc, 0.01 * xc);
+  // Smooth profile apart from the kink at x_c: 1e-3 relative L2 at 32 cells.
+  EXPECT_LT(s.reference_l2_error, 1e-3);
+  EXPECT_NEAR(s.surface_velocity,
+              s.reference_surface_velocity,
+              1e-3 * s.reference_surface_velocity);
+}
+
+TEST(FlowVerification, PressureDependentCohesionMatchesSemiAnalyticProfile)
+{
+  const auto c = cohesive_plane_case(1.0);
+  const auto s = c.run();
+  ASSERT_TRUE(s.converged) << s.diagnosis;
+  EXPECT_EQ(s.rheology, "cohesive mu(I)");
+  EXPECT_NE(s.reference.find("semi-analytic"), std::string::npos);
+  // The reference is independent code (root bracketing per depth plus the
+  // trapezoid rule on 8000 intervals, error ~1e-6). The FE profile has a
+  // kink at the plug edge; 64 cells give ~3e-5 (measured), allow 1e-3.
+  EXPECT_LT(s.reference_l2_error, 1e-3);
+  EXPECT_NEAR(s.surface_velocity,
+              s.reference_surface_velocity,
+              1e-3 * s.reference_surface_velocity);
+  // Plug edge located to 5 % (it sits where tau(0, p) = tan(theta) p).
+  EXPECT_NEAR(s.plug_thickness,
+              s.reference_plug_thickness,
+              0.05 * s.reference_plug_thickness);
+  EXPECT_GT(s.plug_thickness, 0.1 * 0.04);
+}
+
+TEST(FlowVerification, RegularizationErrorVanishesAsEpsilonDecreases)
+{
+  // Bingham-like plug: the regularized solution creeps in the plug at
+  // gammadot ~ epsilon; its error against the exact profile falls with
+  // epsilon until the discretization error dominates.
+  std::vector<double> errors;
+  for (double eps : {1e-1, 1e-2, 1e-3})
+    {
+      auto c                              = constant_cohesion_case(40);
+      c.problem.solver.regularization     = eps;
+      c.problem.solver.continuation_steps = 1;
+      const auto s                        = c.run();
+      ASSERT_TRUE(s.converged) << eps << ": " << s.diagnosis;
+      errors.push_back(s.reference_l2_error);
+    }
+  EXPECT_LT(errors[1], 0.5 * errors[0]);
+  EXPECT_LT(errors[2], errors[1]);
+}
