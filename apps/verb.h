@@ -13,6 +13,11 @@
 #include <memory>
 #include <string>
 
+namespace CLI
+{
+  class App;
+}
+
 namespace cohflow::apps
 {
   struct RunContext
@@ -41,6 +46,13 @@ namespace cohflow::apps
     {
       return false;
     }
+
+    /// Adds options of this verb only (beyond those every verb has) to its
+    /// subcommand; their values must not change the results (those belong
+    /// in the parameter file, which --resume compares).
+    virtual void
+    add_options(CLI::App & /*subcommand*/)
+    {}
 
     /// Declares every subsection and entry, with Patterns and documentation.
     virtual void

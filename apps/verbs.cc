@@ -10,6 +10,8 @@ namespace cohflow::apps
     verbs.push_back(make_flow_verb());
     std::unique_ptr<Verb> make_shear_verb(); // verb_shear.cc
     verbs.push_back(make_shear_verb());
+    std::unique_ptr<Verb> make_calibrate_verb(); // verb_calibrate.cc
+    verbs.push_back(make_calibrate_verb());
     return verbs;
   }
 } // namespace cohflow::apps

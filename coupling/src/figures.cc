@@ -130,6 +130,15 @@ namespace cohflow::coupling
       return out.str();
     }
 
+    /// A placeholder panel (gnuplot refuses to plot only undefined points).
+    std::string
+    unavailable(const std::string &why)
+    {
+      return "set label 1 '" + why +
+             "' at graph 0.5,0.5 center\nplot [0.5:1] [0:1] -1 notitle\n"
+             "unset label 1\n";
+    }
+
     struct Figure
     {
       std::string name;
@@ -141,6 +150,7 @@ namespace cohflow::coupling
     {
       const bool          mu_ok  = std::isfinite(get(p, "mu1"));
       const bool          coh_ok = std::isfinite(get(p, "k0"));
+      const bool          nu_ok  = std::isfinite(get(p, "nu_max0"));
       std::vector<Figure> f;
       f.push_back(
         {"fig3a_q_over_p",
@@ -161,8 +171,9 @@ namespace cohflow::coupling
       f.push_back({"fig4_cohesion",
                    "set logscale x\nset xlabel 'I'\nset ylabel 'c/(p "
                    "{/Symbol h})'\nset key right top\n"
-                   "set title 'cohesion (P4, consistent form) vs I'\nplot " +
-                     points(1, 7, 8, 2) + "\n"});
+                   "set title 'cohesion (P4, consistent form) vs I'\n" +
+                     (mu_ok ? "plot " + points(1, 7, 8, 2) + "\n" :
+                              unavailable("no c/p: the mu(I) fit failed"))});
       f.push_back({"fig5_texture",
                    "set multiplot layout 1,2\nset logscale x\nset xlabel "
                    "'I'\nset key right top\nset ylabel 'Z'\nset title "
@@ -177,17 +188,23 @@ namespace cohflow::coupling
          "set output outfile\nset multiplot layout 2,2 title "
          "sprintf('collapse vs I_c = I/sqrt(1 + {/Symbol a h}), {/Symbol "
          "a} = %.3f', alpha)\nset logscale x\nset xlabel 'I_c'\n"
-         "set key right top\nset ylabel 'c/(p {/Symbol h})'\nplot " +
-           points(13, 7, 8, 2) +
-           (coh_ok ? ", cp(x, 1) with lines dt 2 lw 2 lc 'black' title "
-                     "sprintf('eq. 8: k_0 = %.3f, {/Symbol b} = %.2f', k0, "
-                     "beta)" :
-                     "") +
-           "\nset key left bottom\nset ylabel '{/Symbol n}/{/Symbol "
-           "n}_{max}({/Symbol h})'\nplot " +
-           points(13, 14, 15) + "\nset key right top\nset ylabel 'Z'\nplot " +
-           points(13, 9, 10) + "\nset key left top\nset ylabel 'a_c'\nplot " +
-           points(13, 11, 12) + "\nunset multiplot\n"});
+         "set key right top\nset ylabel 'c/(p {/Symbol h})'\n" +
+           (!mu_ok ?
+              unavailable("no c/p: the mu(I) fit failed") :
+              "plot " + points(13, 7, 8, 2) +
+                (coh_ok ? ", cp(x, 1) with lines dt 2 lw 2 lc 'black' title "
+                          "sprintf('eq. 8: k_0 = %.3f, {/Symbol b} = %.2f', "
+                          "k0, beta)" :
+                          "") +
+                "\n") +
+           "set key left bottom\nset ylabel '{/Symbol n}/{/Symbol "
+           "n}_{max}({/Symbol h})'\n" +
+           (nu_ok ?
+              "plot " + points(13, 14, 15) + "\n" :
+              unavailable("no nu_{max}: the packing-fraction fit failed")) +
+           "set key right top\nset ylabel 'Z'\nplot " + points(13, 9, 10) +
+           "\nset key left top\nset ylabel 'a_c'\nplot " + points(13, 11, 12) +
+           "\nunset multiplot\n"});
       f.push_back({"fig7_q_over_p_vs_Ic",
                    "set logscale x\nset xlabel 'I_c'\nset ylabel 'q/p'\n"
                    "set title 'q/p vs I_c with the analytic estimates "
@@ -248,13 +265,22 @@ namespace cohflow::coupling
         const auto p = fitted(table);
         write_text_atomically(directory / data_name, figure_data(table, p));
         const std::string head = header(table, p);
+        std::string       problems;
         for (const auto &f : figures(p))
-          render(directory, f.name, head + f.body, gnuplot);
+          try
+            {
+              render(directory, f.name, head + f.body, gnuplot);
+            }
+          catch (const std::exception &e) // the others may still work
+            {
+              problems +=
+                (problems.empty() ? "" : "; ") + std::string(e.what());
+            }
+        return problems;
       }
     catch (const std::exception &e)
       {
         return e.what();
       }
-    return "";
   }
 } // namespace cohflow::coupling

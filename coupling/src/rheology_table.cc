@@ -573,7 +573,7 @@ namespace cohflow::coupling
     out << " total wall time " << number(seconds) << " s\n"
         << "  code " << p.code_version << " (git " << p.git_revision
         << "), base seed " << p.base_seed << "\n  created " << p.created
-        << ", modified " << p.modified << "\n";
+        << (p.modified.empty() ? "" : ", last written " + p.modified) << "\n";
     for (const auto &f : t.fits())
       {
         out << "  fit " << f.name << ": " << (f.ok ? "" : "FAILED ")

@@ -1,0 +1,60 @@
+#pragma once
+
+// Parameter-file glue for `cohflow calibrate`: the shear-cell subsections
+// of `cohflow shear` (reused as they are, through ShearParameters) plus
+// subsection Campaign, the grid of target (I, eta), replicas and threads.
+// Loading/Inertial number and Loading/Adhesion index are set per cell from
+// the grid; Output (snapshots, picture) is not used.
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <coupling/campaign.h>
+#include <coupling/fits.h>
+
+#include <vector>
+
+#include "shear_parameters.h"
+
+namespace cohflow::apps
+{
+  /// subsection Campaign
+  struct CampaignParameters
+  {
+    std::vector<double> inertial_numbers; ///< increasing
+    std::vector<double> adhesion_indices; ///< increasing
+    /// Shear strain per I (empty: Run/Shear strain for every cell).
+    std::vector<double> shear_strains;
+    /// Time step per I (empty: Numerics/Time step for every cell).
+    std::vector<double>          time_steps;
+    unsigned int                 replicas = 1;
+    unsigned int                 threads  = 1; ///< 0: every hardware thread
+    coupling::CalibrationOptions fits;
+    bool                         figures = true;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    /// Throws ParameterError for a grid that is not increasing, repeats a
+    /// value, or has too few points.
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+  };
+
+  struct CalibrateParameters
+  {
+    ShearParameters    shear;
+    CampaignParameters campaign;
+
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    /// The shear checks of ShearParameters with the grid's largest I in
+    /// place of Loading/Inertial number.
+    void
+    parse_parameters(dealii::ParameterHandler &prm);
+
+    /// The cells at the I of index @p i_index: with a per-I shear strain,
+    /// the record interval and transient strain scale with it (the same
+    /// number of records per cell).
+    coupling::ShearCellSetup
+    cell_setup(std::size_t i_index) const;
+  };
+} // namespace cohflow::apps

@@ -1,0 +1,324 @@
+// `cohflow calibrate campaign.prm`: a calibration campaign of plane-shear
+// cells over a grid of target (I, eta) and replicas (coupling/campaign.h),
+// on a thread pool and, under mpirun, as a task farm over ranks. The
+// rheology table (table.h5) is rewritten atomically after every finished
+// cell; --resume continues an interrupted campaign from it. At the end:
+// the fits (coupling/fits.h) into the table, table.csv, fits.txt and the
+// paper's figures. Options: --jobs N (cells at once), --max-cells N (stop
+// after N cells this session; resume later).
+
+#include <deal.II/base/mpi.h>
+
+#include <coupling/figures.h>
+#include <coupling/fits.h>
+#include <coupling/output_directory.h>
+#include <coupling/rheology_table.h>
+#include <coupling/version.h>
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "calibrate_parameters.h"
+#include "parameter_file.h"
+#include "verb.h"
+
+namespace cohflow::apps
+{
+  namespace
+  {
+    constexpr const char *table_name = "table.h5";
+
+    bool
+    is_root()
+    {
+      return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+    }
+
+    std::string
+    duration(double seconds)
+    {
+      const long         s = std::lround(std::max(0.0, seconds));
+      std::ostringstream out;
+      if (s >= 3600)
+        out << s / 3600 << "h" << std::setw(2) << std::setfill('0')
+            << (s % 3600) / 60 << "m";
+      else if (s >= 60)
+        out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60
+            << "s";
+      else
+        out << s << "s";
+      return out.str();
+    }
+
+    /// The last cell's result in one line.
+    std::string
+    describe(const coupling::RunRecord &r)
+    {
+      std::ostringstream out;
+      out << "I = " << r.target_inertial_number
+          << ", eta = " << r.target_adhesion_index << ", replica "
+          << r.key.replica << ": " << coupling::to_string(r.status);
+      if (r.has_values())
+        {
+          const auto &q = r.values.at("q_over_p");
+          out << std::setprecision(4) << ", q/p = " << q.mean << " +- "
+              << q.standard_error
+              << ", nu = " << r.values.at("packing_fraction").mean
+              << ", I_meas = " << r.values.at("inertial_number").mean;
+        }
+      out << ", " << duration(r.wall_seconds);
+      return out.str();
+    }
+
+    class Calibration
+    {
+    public:
+      Calibration(const CalibrateParameters &parameters,
+                  const RunContext          &context,
+                  unsigned int               threads,
+                  std::size_t                max_cells)
+        : parameters(parameters)
+        , context(context)
+        , threads(threads)
+        , max_cells(max_cells)
+      {}
+
+      int
+      execute()
+      {
+        // Rank 0 opens or creates the table; every rank learns whether
+        // that worked before any cell runs (the others would wait forever).
+        std::string problem;
+        if (is_root())
+          problem = open_table();
+        problem = dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, problem, 0);
+        if (!problem.empty())
+          {
+            if (is_root())
+              std::cerr << "cohflow calibrate: " << problem << std::endl;
+            return 2;
+          }
+        const auto report = run_cells();
+        if (!is_root())
+          return 0;
+        finish(report);
+        return 0;
+      }
+
+    private:
+      const CalibrateParameters &parameters;
+      const RunContext          &context;
+      unsigned int               threads;
+      std::size_t                max_cells;
+      coupling::RheologyTable    table;
+
+      std::filesystem::path
+      table_file() const
+      {
+        return context.output.file(table_name);
+      }
+
+      std::string
+      open_table()
+      {
+        const auto &c = parameters.campaign;
+        try
+          {
+            if (context.output.resuming() &&
+                std::filesystem::exists(table_file()))
+              {
+                table = coupling::read_table(table_file());
+                if (table.inertial_numbers() != c.inertial_numbers ||
+                    table.adhesion_indices() != c.adhesion_indices ||
+                    table.n_replicas() != c.replicas ||
+                    table.provenance.base_seed != parameters.shear.cell.seed)
+                  return "cannot resume: the grid of '" +
+                         table_file().string() +
+                         "' differs from the parameter file's";
+                log() << "calibrate: resuming " << table_file().string()
+                      << " with " << table.runs().size() << " of "
+                      << table.n_cells() << " cells done" << std::endl;
+                return "";
+              }
+            table                 = coupling::RheologyTable(c.inertial_numbers,
+                                            c.adhesion_indices,
+                                            c.replicas);
+            auto &p               = table.provenance;
+            p.campaign_parameters = context.parameters_text;
+            p.code_version        = coupling::code_version();
+            p.git_revision        = coupling::git_revision();
+            p.created             = coupling::utc_now();
+            p.base_seed           = parameters.shear.cell.seed;
+            coupling::write_table(table_file(), table);
+          }
+        catch (const std::exception &e)
+          {
+            return e.what();
+          }
+        return "";
+      }
+
+      std::ostream &
+      log()
+      {
+        static std::ostringstream sink;
+        if (context.quiet)
+          {
+            sink.str("");
+            return sink;
+          }
+        return std::cout;
+      }
+
+      coupling::CampaignReport
+      run_cells()
+      {
+        const int n_ranks =
+          dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+        if (is_root())
+          log() << "calibrate: " << table.n_cells() << " cells ("
+                << parameters.campaign.inertial_numbers.size() << " I x "
+                << parameters.campaign.adhesion_indices.size() << " eta x "
+                << parameters.campaign.replicas
+                << " replicas), Np = " << parameters.shear.cell.n_particles
+                << ", strain " << parameters.shear.cell.shear_strain << "; "
+                << threads << " thread(s)"
+                << (n_ranks > 1 ? " on rank 0 + " +
+                                    std::to_string(n_ranks - 1) + " rank(s)" :
+                                  "")
+                << std::endl;
+        coupling::CampaignOptions o;
+        o.threads   = threads;
+        o.max_cells = max_cells;
+        o.persist   = [this](const coupling::RheologyTable &t) {
+          coupling::write_table(table_file(), t);
+        };
+        o.progress = [this](const coupling::CampaignProgress &p) {
+          log() << "calibrate: " << p.done_total << "/" << p.n_cells
+                << " cells, ETA " << duration(p.eta) << "; last "
+                << describe(*p.last) << std::endl;
+        };
+        std::vector<coupling::ShearCellSetup> setups;
+        for (std::size_t i = 0; i < parameters.campaign.inertial_numbers.size();
+             ++i)
+          setups.push_back(parameters.cell_setup(i));
+        return coupling::run_campaign(
+          table,
+          [&setups](const coupling::CellTask &task) {
+            return coupling::run_shear_cell(setups[task.key.i_index], task);
+          },
+          o);
+      }
+
+      void
+      finish(const coupling::CampaignReport &report)
+      {
+        log() << "calibrate: " << report.ran << " cells run in "
+              << duration(report.seconds) << " (" << report.skipped
+              << " already done, " << report.failed << " failed)" << std::endl;
+        if (report.pending > 0)
+          {
+            log() << "calibrate: " << report.pending
+                  << " cells still to run: continue with --resume" << std::endl;
+            return;
+          }
+        const auto fits = coupling::calibrate(table, parameters.campaign.fits);
+        coupling::write_table(table_file(), table);
+        coupling::write_text_atomically(context.output.file("table.csv"),
+                                        coupling::table_csv(table));
+        const std::string info = coupling::table_info(table);
+        coupling::write_text_atomically(context.output.file("fits.txt"), info);
+        log() << info;
+        for (const auto &f : fits)
+          if (!f.ok)
+            std::cerr << "cohflow calibrate: warning: fit " << f.name << ": "
+                      << f.message << std::endl;
+        if (parameters.campaign.figures)
+          {
+            const auto problem =
+              coupling::write_figures(table, context.output.path());
+            if (!problem.empty())
+              std::cerr << "cohflow calibrate: warning: no figures: " << problem
+                        << std::endl;
+          }
+      }
+    };
+
+    class CalibrateVerb : public Verb
+    {
+    public:
+      std::string
+      name() const override
+      {
+        return "calibrate";
+      }
+
+      std::string
+      summary() const override
+      {
+        return "calibration campaign: shear cells over a grid of (I, eta), "
+               "the rheology table, the fits and the paper's figures";
+      }
+
+      bool
+      can_resume() const override
+      {
+        return true;
+      }
+
+      void
+      add_options(CLI::App &sub) override
+      {
+        sub
+          .add_option("-j,--jobs",
+                      jobs,
+                      "cells at once on this process (overrides Campaign/"
+                      "Number of threads)")
+          ->check(CLI::Range(1u, 1024u));
+        sub
+          .add_option("--max-cells",
+                      max_cells,
+                      "stop after this many cells in this session (the "
+                      "table stays resumable)")
+          ->check(CLI::Range(std::size_t(1), std::size_t(1) << 40));
+      }
+
+      void
+      declare_parameters(dealii::ParameterHandler &prm) const override
+      {
+        CalibrateParameters::declare_parameters(prm);
+      }
+
+      void
+      parse_parameters(dealii::ParameterHandler &prm) override
+      {
+        parameters.parse_parameters(prm);
+      }
+
+      int
+      run(const RunContext &context) override
+      {
+        const unsigned int threads =
+          jobs > 0 ? jobs : parameters.campaign.threads;
+        Calibration calibration(parameters, context, threads, max_cells);
+        return calibration.execute();
+      }
+
+    private:
+      CalibrateParameters parameters;
+      unsigned int        jobs      = 0;
+      std::size_t         max_cells = 0;
+    };
+  } // namespace
+
+  std::unique_ptr<Verb>
+  make_calibrate_verb()
+  {
+    return std::make_unique<CalibrateVerb>();
+  }
+} // namespace cohflow::apps

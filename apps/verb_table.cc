@@ -1,0 +1,135 @@
+// `cohflow table info T.h5`, `cohflow table export T.h5 --csv OUT`,
+// `cohflow table plot T.h5 [--output DIR]`: read a rheology table written
+// by `cohflow calibrate`. No parameter file. A missing, foreign or damaged
+// table is refused with exit code 2 and one clear message.
+
+#include <deal.II/base/mpi.h>
+
+#include <coupling/figures.h>
+#include <coupling/output_directory.h>
+#include <coupling/rheology_table.h>
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <functional>
+#include <iostream>
+
+namespace cohflow::apps
+{
+  namespace
+  {
+    constexpr int exit_user_error = 2;
+
+    struct TableOptions
+    {
+      std::filesystem::path table;
+      std::filesystem::path csv;
+      std::filesystem::path output;
+      bool                  force = false;
+    };
+
+    /// Runs @p action on the table (rank 0 only); user errors -> 2.
+    int
+    with_table(
+      const TableOptions                                        &o,
+      const std::function<int(const coupling::RheologyTable &)> &action)
+    {
+      if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
+        return 0;
+      if (o.table.empty())
+        {
+          std::cerr << "cohflow table: a rheology table file is required"
+                    << std::endl;
+          return exit_user_error;
+        }
+      try
+        {
+          return action(coupling::read_table(o.table));
+        }
+      catch (const coupling::TableError &e)
+        {
+          std::cerr << "cohflow table: " << e.what() << std::endl;
+        }
+      catch (const coupling::OutputError &e)
+        {
+          std::cerr << "cohflow table: " << e.what() << std::endl;
+        }
+      return exit_user_error;
+    }
+
+    int
+    export_csv(const TableOptions &o, const coupling::RheologyTable &t)
+    {
+      if (o.csv.empty())
+        throw coupling::OutputError("export needs --csv FILE");
+      if (std::filesystem::exists(o.csv) && !o.force)
+        throw coupling::OutputError("'" + o.csv.string() +
+                                    "' exists; use --force to overwrite it");
+      coupling::write_text_atomically(o.csv, coupling::table_csv(t));
+      return 0;
+    }
+
+    int
+    plot(const TableOptions &o, const coupling::RheologyTable &t)
+    {
+      const auto                      dir = o.output.empty() ?
+                                              std::filesystem::path("out") /
+                           (o.table.stem().string() + "_figures") :
+                                              o.output;
+      const coupling::OutputDirectory out(
+        dir,
+        o.force ? coupling::ExistingResults::overwrite :
+                  coupling::ExistingResults::refuse);
+      const auto problem = coupling::write_figures(t, out.path());
+      if (!problem.empty())
+        {
+          std::cerr << "cohflow table: " << problem << std::endl;
+          return 1;
+        }
+      std::cout << "figures in " << out.path().string() << std::endl;
+      return 0;
+    }
+  } // namespace
+
+  void
+  add_table_command(CLI::App &cli, int &exit_code)
+  {
+    static TableOptions o; // lives as long as the parse
+    auto               *table =
+      cli.add_subcommand("table",
+                         "inspect a rheology table: info, export --csv, plot");
+    table->require_subcommand(1);
+
+    auto *info = table->add_subcommand("info", "summarize a rheology table");
+    info->add_option("table", o.table, "rheology table (.h5)");
+    info->callback([&exit_code] {
+      exit_code = with_table(o, [](const coupling::RheologyTable &t) {
+        std::cout << coupling::table_info(t);
+        return 0;
+      });
+    });
+
+    auto *exp = table->add_subcommand("export", "write the table as CSV");
+    exp->add_option("table", o.table, "rheology table (.h5)");
+    exp->add_option("--csv", o.csv, "CSV file to write");
+    exp->add_flag("--force", o.force, "overwrite an existing CSV file");
+    exp->callback([&exit_code] {
+      exit_code = with_table(o, [](const coupling::RheologyTable &t) {
+        return export_csv(o, t);
+      });
+    });
+
+    auto *fig = table->add_subcommand("plot", "write the paper's figures");
+    fig->add_option("table", o.table, "rheology table (.h5)");
+    fig->add_option("-o,--output",
+                    o.output,
+                    "output directory (default: out/<table stem>_figures)");
+    fig->add_flag("--force", o.force, "write into a non-empty directory");
+    fig->callback([&exit_code] {
+      exit_code = with_table(o, [](const coupling::RheologyTable &t) {
+        return plot(o, t);
+      });
+    });
+  }
+} // namespace cohflow::apps

@@ -1,0 +1,40 @@
+# `cohflow calibrate` on the tiny campaign (real DEM): the table's CSV
+# export against the expected one. Serial (2 threads) and on 2 MPI ranks
+# (task farm) must give the same table: both compare with the same
+# expected file (calibrate_tiny_mpi's is a copy of calibrate_tiny's).
+# Cells are bit-reproducible on one build, hence the tight tolerance.
+cohflow_regression(calibrate_tiny VERB calibrate
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
+  ABS 1e-9 REL 1e-7)
+cohflow_regression(calibrate_tiny_mpi VERB calibrate
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
+  RANKS 2 ABS 1e-9 REL 1e-7)
+# cohflow_regression passes COHFLOW_MPIEXEC's flags as separate -D
+# arguments, so mpiexec runs without them; Open MPI's environment variables
+# say the same (root in CI containers, 2 ranks on 2 cores).
+set_tests_properties(regression.calibrate_tiny_mpi PROPERTIES ENVIRONMENT
+  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+
+# Stop after one cell (--max-cells 1), --resume: the same table, and only
+# the three missing cells run in the second session.
+add_test(NAME regression.calibrate_resume
+  COMMAND ${CMAKE_COMMAND} -DCOHFLOW=$<TARGET_FILE:cohflow>
+          -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/calibrate_resume
+          -DNUMDIFF=${NUMDIFF}
+          -DEXPECTED=${CMAKE_CURRENT_SOURCE_DIR}/expected/calibrate_tiny/table.csv
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_resume.cmake)
+set_tests_properties(regression.calibrate_resume PROPERTIES LABELS regression
+  TIMEOUT 600)
+
+# A bad grid is refused before any work, naming file, line and parameter;
+# a damaged table is refused by `cohflow table`.
+cohflow_regression(calibrate_bad_grid VERB calibrate
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_bad_grid.prm
+  EXPECT_ERROR "calibrate_bad_grid.prm:3: parameter 'Campaign/Adhesion indices'.*strictly increasing")
+add_test(NAME regression.calibrate_table_refusal
+  COMMAND ${CMAKE_COMMAND} -DCOHFLOW=$<TARGET_FILE:cohflow>
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/calibrate_table_refusal
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_table_refusal.cmake)
+set_tests_properties(regression.calibrate_table_refusal PROPERTIES
+  LABELS regression TIMEOUT 60)
