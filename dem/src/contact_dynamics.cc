@@ -541,21 +541,32 @@ namespace cohflow::dem
       }
   }
 
-  inline void
-  ContactDynamics::apply_impulse(std::size_t k, double dr_n, double dr_t)
+  inline ContactDynamics::ContactGeometry
+  ContactDynamics::geometry(std::size_t k) const
   {
-    const double nx = contact_.nx[k], ny = contact_.ny[k];
-    const double px = dr_n * nx - dr_t * ny; // dr_n n + dr_t t
-    const double py = dr_n * ny + dr_t * nx;
-    const auto   a = contact_.a[k], b = contact_.b[k];
-    body_.vx[b] += body_.inv_mass_x[b] * px;
-    body_.vy[b] += body_.inv_mass_y[b] * py;
-    body_.omega[b] +=
-      body_.inv_inertia[b] * (contact_.b_n[k] * dr_n + contact_.b_t[k] * dr_t);
-    body_.vx[a] -= body_.inv_mass_x[a] * px;
-    body_.vy[a] -= body_.inv_mass_y[a] * py;
-    body_.omega[a] -=
-      body_.inv_inertia[a] * (contact_.a_n[k] * dr_n + contact_.a_t[k] * dr_t);
+    return {contact_.a[k],
+            contact_.b[k],
+            contact_.nx[k],
+            contact_.ny[k],
+            contact_.a_n[k],
+            contact_.a_t[k],
+            contact_.b_n[k],
+            contact_.b_t[k]};
+  }
+
+  inline void
+  ContactDynamics::apply_impulse(const ContactGeometry &g,
+                                 double                 dr_n,
+                                 double                 dr_t)
+  {
+    const double px = dr_n * g.nx - dr_t * g.ny; // dr_n n + dr_t t
+    const double py = dr_n * g.ny + dr_t * g.nx;
+    body_.vx[g.b] += body_.inv_mass_x[g.b] * px;
+    body_.vy[g.b] += body_.inv_mass_y[g.b] * py;
+    body_.omega[g.b] += body_.inv_inertia[g.b] * (g.b_n * dr_n + g.b_t * dr_t);
+    body_.vx[g.a] -= body_.inv_mass_x[g.a] * px;
+    body_.vy[g.a] -= body_.inv_mass_y[g.a] * py;
+    body_.omega[g.a] -= body_.inv_inertia[g.a] * (g.a_n * dr_n + g.a_t * dr_t);
   }
 
   template <bool adhesion>
@@ -569,16 +580,16 @@ namespace cohflow::dem
     const auto   n     = static_cast<std::ptrdiff_t>(n_contacts());
     for (std::ptrdiff_t s = 0; s < n; ++s)
       {
-        const std::size_t k = forward ? s : n - 1 - s;
-        const auto        a = contact_.a[k], b = contact_.b[k];
-        const double      nx = contact_.nx[k], ny = contact_.ny[k];
-        const double      dvx = body_.vx[b] - body_.vx[a];
-        const double      dvy = body_.vy[b] - body_.vy[a];
-        const double      wa = body_.omega[a], wb = body_.omega[b];
-        const double      u_n = dvx * nx + dvy * ny + wb * contact_.b_n[k] -
-                           wa * contact_.a_n[k] + contact_.approach[k];
-        const double u_t =
-          -dvx * ny + dvy * nx + wb * contact_.b_t[k] - wa * contact_.a_t[k];
+        // Everything about contact k is read once into registers: the
+        // velocity updates below could alias the contact arrays otherwise.
+        const std::size_t     k   = forward ? s : n - 1 - s;
+        const ContactGeometry g   = geometry(k);
+        const double          dvx = body_.vx[g.b] - body_.vx[g.a];
+        const double          dvy = body_.vy[g.b] - body_.vy[g.a];
+        const double          wa = body_.omega[g.a], wb = body_.omega[g.b];
+        const double u_n = dvx * g.nx + dvy * g.ny + wb * g.b_n - wa * g.a_n +
+                           contact_.approach[k];
+        const double u_t = -dvx * g.ny + dvy * g.nx + wb * g.b_t - wa * g.a_t;
         const LocalDelassus w{contact_.w_nn[k],
                               contact_.w_nt[k],
                               contact_.w_tt[k]};
@@ -603,7 +614,7 @@ namespace cohflow::dem
         const double dr_n = r.n - r_n, dr_t = r.t - r_t;
         if (dr_n != 0 || dr_t != 0)
           {
-            apply_impulse(k, dr_n, dr_t);
+            apply_impulse(g, dr_n, dr_t);
             contact_.r_n[k] = r.n;
             contact_.r_t[k] = r.t;
           }
@@ -718,7 +729,7 @@ namespace cohflow::dem
       build_contacts<false>();
     for (std::size_t k = 0; k < n_contacts(); ++k)
       if (contact_.r_n[k] != 0 || contact_.r_t[k] != 0)
-        apply_impulse(k, contact_.r_n[k], contact_.r_t[k]);
+        apply_impulse(geometry(k), contact_.r_n[k], contact_.r_t[k]);
   }
 
   double

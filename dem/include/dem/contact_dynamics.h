@@ -405,8 +405,16 @@ namespace cohflow::dem
     template <bool adhesion>
     void
     build_contacts();
+    /// What the sweep needs of a contact's geometry, in registers.
+    struct ContactGeometry
+    {
+      std::uint32_t a, b;
+      double        nx, ny, a_n, a_t, b_n, b_t;
+    };
+    ContactGeometry
+    geometry(std::size_t k) const;
     void
-    apply_impulse(std::size_t k, double dr_n, double dr_t);
+    apply_impulse(const ContactGeometry &g, double dr_n, double dr_t);
     template <bool adhesion>
     SweepResult
     sweep(bool forward);
