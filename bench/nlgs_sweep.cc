@@ -33,6 +33,32 @@ namespace
       memory.bytes_per_contact + pairs_per_contact * memory.bytes_per_pair;
   }
 
+  /// Whole steps (prediction, detection, contact build, NLGS to tolerance
+  /// 1e-3): the cost per contact update including every overhead. Repeated
+  /// sweep_once() calls converge the same problem, so most later updates
+  /// change nothing; this one measures real steps.
+  void
+  BM_ShearStep(benchmark::State &state)
+  {
+    const auto n_particles = static_cast<unsigned int>(state.range(0));
+    auto       cell        = cohflow::bench::sheared_cell(
+      cohflow::bench::benchmark_cell(n_particles, 0.1, 0.0));
+    double updates = 0, sweeps = 0, steps = 0;
+    for (auto _ : state)
+      {
+        cell->advance();
+        sweeps += cell->last_step().sweeps;
+        updates += double(cell->last_step().sweeps) *
+                   double(cell->last_step().n_contacts);
+        ++steps;
+      }
+    state.counters["sweeps_per_step"] = sweeps / steps;
+    state.counters["ns_per_contact_update"] =
+      benchmark::Counter(updates * 1e-9,
+                         benchmark::Counter::kIsRate |
+                           benchmark::Counter::kInvert);
+  }
+
   void
   BM_NlgsSweep(benchmark::State &state)
   {
@@ -46,6 +72,11 @@ namespace
   }
 } // namespace
 
+BENCHMARK(BM_ShearStep)
+  ->Arg(1000)
+  ->Arg(8000)
+  ->Iterations(50)
+  ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NlgsSweep)->Arg(1000)->Arg(8000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NlgsSweepCohesive)
   ->Arg(1000)
