@@ -96,9 +96,11 @@ namespace cohflow::dem
   } // namespace
 
   std::vector<DiskPair>
-  find_pairs_with_cell_list(const PairSearchInput &in)
+  find_pairs_with_cell_list(const PairSearchInput &in,
+                            std::size_t           *n_distance_checks)
   {
-    const std::size_t n = in.radius.size();
+    std::size_t       checks = 0;
+    const std::size_t n      = in.radius.size();
     if (n < 2)
       return {};
     const CellGrid    grid    = make_grid(in);
@@ -136,14 +138,20 @@ namespace cohflow::dem
               {
                 const std::size_t cell = std::size_t(r) * grid.nx + c;
                 for (std::uint32_t k = start[cell]; k < start[cell + 1]; ++k)
-                  if (sorted[k] > i && qualifies(in, i, sorted[k]))
-                    partners.push_back(sorted[k]);
+                  if (sorted[k] > i)
+                    {
+                      ++checks;
+                      if (qualifies(in, i, sorted[k]))
+                        partners.push_back(sorted[k]);
+                    }
               }
           }
         std::sort(partners.begin(), partners.end());
         for (const auto j : partners)
           pairs.push_back({i, j});
       }
+    if (n_distance_checks)
+      *n_distance_checks = checks;
     return pairs;
   }
 

@@ -93,3 +93,23 @@ TEST(NeighbourList, ExcludesSameBodyAndImmobilePairs)
   const PairSearchInput           frozen{x, y, r, body, none_mobile, 0.0, 0.0};
   EXPECT_TRUE(find_pairs_with_cell_list(frozen).empty());
 }
+
+TEST(NeighbourList, SearchCostIsLinearWithSizeRatioTen)
+{
+  // Same density, 4x more disks in a 2x wider and taller box: the distance
+  // checks per disk stay about the same (cells of side d_max + margin hold
+  // a few disks of any size). Random placement: +-10 % between samples.
+  std::size_t checks_small = 0, checks_large = 0;
+  const auto  small = random_disks(1000, 20.0, 15.0, 21);
+  const auto  large = random_disks(4000, 40.0, 30.0, 22);
+  find_pairs_with_cell_list(
+    {small.x, small.y, small.radius, small.body, small.mobile, 0.1, 20.0},
+    &checks_small);
+  find_pairs_with_cell_list(
+    {large.x, large.y, large.radius, large.body, large.mobile, 0.1, 40.0},
+    &checks_large);
+  const double per_disk_small = double(checks_small) / 1000;
+  const double per_disk_large = double(checks_large) / 4000;
+  EXPECT_NEAR(per_disk_large / per_disk_small, 1.0, 0.15);
+  EXPECT_LT(per_disk_small, 100.0); // far from the 500 of brute force
+}

@@ -5,6 +5,7 @@
 // d_max + margin holds a few disks whatever their size mix), periodic in x
 // by minimum image, plus the brute-force reference the tests compare with.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -51,9 +52,12 @@ namespace cohflow::dem
   }
 
   /// Pairs sorted by (i, j), i < j, from a cell list. Disk x coordinates
-  /// must lie in [0, periodic_width) when periodic.
+  /// must lie in [0, periodic_width) when periodic. If @p n_distance_checks
+  /// is given, it receives the number of pair distances computed (the
+  /// search's cost, linear in the number of disks at fixed density).
   std::vector<DiskPair>
-  find_pairs_with_cell_list(const PairSearchInput &input);
+  find_pairs_with_cell_list(const PairSearchInput &input,
+                            std::size_t           *n_distance_checks = nullptr);
 
   /// The O(N^2) reference; same order and content as the cell list.
   std::vector<DiskPair>
