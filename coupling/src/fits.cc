@@ -456,3 +456,40 @@ namespace cohflow::coupling
     return fits;
   }
 } // namespace cohflow::coupling
+
+namespace cohflow::coupling
+{
+  namespace
+  {
+    double
+    parameter(const RheologyTable &t,
+              const std::string   &fit,
+              const std::string   &name)
+    {
+      const auto f = t.fit(fit);
+      if (!f)
+        throw TableError("the table has no '" + fit +
+                         "' fit: run the fits first");
+      if (!f->ok)
+        throw TableError("the '" + fit +
+                         "' fit of the table failed: " + f->message);
+      for (const auto &p : f->parameters)
+        if (p.name == name)
+          return p.value;
+      throw TableError("the '" + fit + "' fit has no parameter '" + name + "'");
+    }
+  } // namespace
+
+  RheologyCoefficients
+  fitted_coefficients(const RheologyTable &t)
+  {
+    RheologyCoefficients c;
+    c.mu1   = parameter(t, "mu_of_I", "mu1");
+    c.mu2   = parameter(t, "mu_of_I", "mu2");
+    c.I0    = parameter(t, "mu_of_I", "I0");
+    c.k0    = parameter(t, "cohesion", "k0");
+    c.beta  = parameter(t, "cohesion", "beta");
+    c.alpha = parameter(t, "cohesion", "alpha");
+    return c;
+  }
+} // namespace cohflow::coupling

@@ -260,3 +260,39 @@ TEST(Fits, CalibrateATableUsesMeasuredValuesAndStoresTheFits)
                      1 - std::pow(mu_of_i(mu1, mu2, i0, 0.8 * targets[3]), 2)),
               1e-4);
 }
+
+TEST(Fits, FittedCoefficientsForTheContinuumLaw)
+{
+  RheologyTable t({0.01, 0.1}, {0, 5}, 1);
+  EXPECT_THROW(fitted_coefficients(t), TableError); // no fits yet
+  t.set_fits({{"mu_of_I",
+               true,
+               "",
+               {{"mu1", 0.3, 0.01}, {"mu2", 0.7, 0.02}, {"I0", 0.2, 0.01}},
+               1,
+               10},
+              {"cohesion", false, "did not converge", {}, 0, 10}});
+  try
+    {
+      fitted_coefficients(t);
+      ADD_FAILURE() << "a failed cohesion fit was accepted";
+    }
+  catch (const TableError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find(
+                  "'cohesion' fit of the table failed"),
+                std::string::npos);
+    }
+  t.set_fits({t.fits()[0],
+              {"cohesion",
+               true,
+               "",
+               {{"k0", 0.03, 0.001}, {"beta", 5.0, 0.5}, {"alpha", 0.1, 0.05}},
+               1,
+               10}});
+  const RheologyCoefficients c = fitted_coefficients(t);
+  EXPECT_EQ(c.mu1, 0.3);
+  EXPECT_EQ(c.I0, 0.2);
+  EXPECT_EQ(c.beta, 5.0);
+  EXPECT_EQ(c.alpha, 0.1);
+}

@@ -28,6 +28,7 @@
 // a final joint LM fit of (k0, beta, alpha) started at the collapse optimum
 // gives the covariance with alpha's correlations included.
 
+#include <coupling/rheology.h>
 #include <coupling/rheology_table.h>
 
 #include <cstddef>
@@ -118,4 +119,11 @@ namespace cohflow::coupling
   /// (a fit without enough points is stored with ok = false and why).
   std::vector<FitSummary>
   calibrate(RheologyTable &table, const CalibrationOptions &options = {});
+
+  /// The fitted closed-form law of @p table as the coefficients of the
+  /// registered "cohesive mu(I)" law (rheology.h): mu1, mu2, I0 from
+  /// "mu_of_I", k0, beta, alpha from "cohesion". Throws TableError naming
+  /// the fit that is missing or failed.
+  RheologyCoefficients
+  fitted_coefficients(const RheologyTable &table);
 } // namespace cohflow::coupling
