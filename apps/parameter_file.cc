@@ -158,13 +158,17 @@ namespace cohflow::apps
   std::vector<std::string>
   subsection_at_line(const std::filesystem::path &file, unsigned int line)
   {
+    // The path in effect for the line is the one left by the line before
+    // it (a `subsection X` line itself belongs to the parent).
     std::vector<std::string> at;
+    if (line <= 1)
+      return at;
     walk_prm(file,
              [&](unsigned int                    n,
                  const std::vector<std::string> &path,
                  const std::string &) {
                at = path;
-               return n < line;
+               return n + 1 < line;
              });
     return at;
   }

@@ -44,7 +44,8 @@ namespace cohflow::apps
                 const std::vector<std::string> &subsection,
                 const std::string              &entry);
 
-  /// The subsection path open at @p line of a .prm file.
+  /// The subsection path in effect at @p line of a .prm file (for a
+  /// `subsection X` line, its parent).
   std::vector<std::string>
   subsection_at_line(const std::filesystem::path &file, unsigned int line);
 

@@ -292,5 +292,7 @@ TEST(ParameterFile, LocatesEntriesInNestedSubsections)
   EXPECT_EQ(line_of_entry(file, {"A"}, "y"), 0u);
   EXPECT_EQ(subsection_at_line(file, 4), (std::vector<std::string>{"A", "B"}));
   EXPECT_EQ(subsection_at_line(file, 6), (std::vector<std::string>{"A"}));
+  EXPECT_EQ(subsection_at_line(file, 3), (std::vector<std::string>{"A"}));
+  EXPECT_TRUE(subsection_at_line(file, 2).empty());
   fs::remove(file);
 }
