@@ -8,6 +8,7 @@
 #include <coupling/output_directory.h>
 #include <coupling/picture.h>
 #include <coupling/shear_output.h>
+#include <coupling/shear_recorder.h>
 #include <coupling/vtu.h>
 #include <dem/binary_io.h>
 #include <dem/shear_cell.h>
@@ -56,46 +57,15 @@ namespace cohflow::apps
       return out.str();
     }
 
-    /// NLGS statistics of one record interval, from the engine's running
-    /// totals.
-    class SolverInterval
+    // One bin per mean diameter of the expected gap unless set.
+    std::size_t
+    profile_bins(const ShearParameters &parameters)
     {
-    public:
-      void
-      start(const dem::SolverSummary &total)
-      {
-        steps0      = total.steps;
-        sweeps0     = total.total_sweeps;
-        failures0   = total.steps_not_converged;
-        max_sweeps  = 0;
-        worst_error = 0;
-      }
-
-      void
-      step(const dem::StepStatistics &s)
-      {
-        max_sweeps  = std::max(max_sweeps, s.sweeps);
-        worst_error = std::max(worst_error, s.max_residual);
-      }
-
-      coupling::NamedValues
-      values(const dem::SolverSummary &total) const
-      {
-        const double steps = double(total.steps - steps0);
-        return {{"nlgs_steps", steps},
-                {"nlgs_mean_sweeps",
-                 steps > 0 ? (total.total_sweeps - sweeps0) / steps : 0.0},
-                {"nlgs_max_sweeps", double(max_sweeps)},
-                {"nlgs_worst_max_residual", worst_error},
-                {"nlgs_steps_not_converged",
-                 double(total.steps_not_converged - failures0)}};
-      }
-
-    private:
-      std::uint64_t steps0 = 0, sweeps0 = 0, failures0 = 0;
-      unsigned int  max_sweeps  = 0;
-      double        worst_error = 0;
-    };
+      if (parameters.measurements.profile_bins > 0)
+        return parameters.measurements.profile_bins;
+      return std::max<std::size_t>(4,
+                                   std::lround(parameters.estimated_height()));
+    }
 
     class ShearRun
     {
@@ -105,16 +75,12 @@ namespace cohflow::apps
         , context(context)
         , output(context.output)
         , cell(parameters.cell)
-        , stress(parameters.measurements.settings.wall_exclusion)
-      {
-        settings     = parameters.measurements.settings;
-        settings.chi = cell.chi();
-        settings.n_profile_bins =
-          parameters.measurements.profile_bins > 0 ?
-            parameters.measurements.profile_bins :
-            std::max<std::size_t>(4,
-                                  std::lround(parameters.estimated_height()));
-      }
+        , recorder(coupling::ShearRecorder::settings_for(
+                     cell,
+                     parameters.measurements.settings,
+                     profile_bins(parameters)),
+                   parameters.cell.record_interval)
+      {}
 
       int
       execute()
@@ -130,11 +96,8 @@ namespace cohflow::apps
       const RunContext                &context;
       const coupling::OutputDirectory &output;
       dem::ShearCell                   cell;
-      dem::MeasurementSettings         settings;
-      dem::StressAverage               stress;
+      coupling::ShearRecorder          recorder;
       coupling::ForceNetworkAverage    network;
-      SolverInterval                   solver;
-      coupling::ShearTimeSeries        series;
       std::vector<double>              snapshot_times;
       double                           next_checkpoint      = 0;
       Clock::time_point                started              = Clock::now();
@@ -155,8 +118,8 @@ namespace cohflow::apps
           {
             if (!context.quiet)
               log() << "shear: resuming from " << checkpoint_name
-                    << " at strain " << cell.strain() << " (" << series.size()
-                    << " records)" << std::endl;
+                    << " at strain " << cell.strain() << " ("
+                    << recorder.series().size() << " records)" << std::endl;
           }
         else
           prepare();
@@ -164,7 +127,7 @@ namespace cohflow::apps
         next_checkpoint =
           ci > 0 ? (std::floor(cell.strain() / ci + 1e-9) + 1) * ci : 1e300;
         session_start_strain = cell.strain();
-        solver.start(cell.summary());
+        recorder.start(cell);
         started = Clock::now();
       }
 
@@ -209,40 +172,22 @@ namespace cohflow::apps
         while (cell.strain() < total)
           {
             cell.advance();
-            solver.step(cell.last_step());
             const dem::Snapshot snap = cell.snapshot();
-            stress.add(snap);
             if (cell.strain() > total - interval)
               network.add(snap); // the final picture's mean forces
-            if (cell.strain() >= (series.size() + 1) * interval)
-              take_record();
+            if (recorder.after_step(cell, snap))
+              after_record();
             report_progress();
           }
         if (!context.quiet)
           log() << std::endl;
       }
 
+      /// Snapshots and checkpoints happen at record boundaries only, so
+      /// that a resumed run takes them at the same steps.
       void
-      take_record()
+      after_record()
       {
-        const dem::Snapshot        snap = cell.snapshot();
-        const dem::CellMeasurement m =
-          dem::measure(snap, settings, stress.mean());
-        coupling::NamedValues values =
-          coupling::record_columns(cell.strain(), m);
-        const auto instant = dem::invariants(m.instant_stress);
-        values.insert(values.end(),
-                      {{"p_instant", instant.p},
-                       {"nominal_inertial_number",
-                        cell.nominal_inertial_number()},
-                       {"bulk_packing_fraction", cell.bulk_packing_fraction()},
-                       {"max_overlap", cell.max_overlap()}});
-        const auto nlgs = solver.values(cell.summary());
-        values.insert(values.end(), nlgs.begin(), nlgs.end());
-        series.append(values, m);
-        stress.reset();
-        solver.start(cell.summary());
-
         const double si = parameters.output.snapshot_interval;
         if (si > 0 && cell.strain() >= snapshot_times.size() * si)
           take_snapshot();
@@ -288,7 +233,7 @@ namespace cohflow::apps
             std::ofstream out(tmp, std::ios::binary);
             dem::binary::write_tag(out, checkpoint_tag);
             cell.save_state(out);
-            series.save(out);
+            recorder.save(out);
             dem::binary::write(out, snapshot_times);
             out.flush();
             if (!out)
@@ -308,7 +253,7 @@ namespace cohflow::apps
           {
             dem::binary::expect_tag(in, checkpoint_tag);
             cell.load_state(in);
-            series.load(in);
+            recorder.load(in);
             dem::binary::read(in, snapshot_times);
           }
         catch (const std::exception &e)
@@ -335,6 +280,7 @@ namespace cohflow::apps
               << std::setprecision(2) << cell.strain() << "/" << total << " ("
               << std::setprecision(0) << 100 * cell.strain() / total
               << "%), ETA " << duration(eta);
+        const auto &series = recorder.series();
         if (series.size() > 0)
           log() << ", q/p " << std::setprecision(3)
                 << series.column("q_over_p").back() << ", sweeps/step "
@@ -375,10 +321,10 @@ namespace cohflow::apps
       {
         const double shear_seconds = seconds_since(started);
         const auto   summary =
-          coupling::summarize(series, parameters.measurements.rules);
+          coupling::summarize(recorder.series(), parameters.measurements.rules);
         const auto prov = provenance();
         coupling::write_shear_hdf5(output.file("shear.h5"),
-                                   series,
+                                   recorder.series(),
                                    summary,
                                    prov);
         coupling::write_text_atomically(output.file("summary.json"),
