@@ -890,7 +890,8 @@ namespace cohflow::continuum
     gp << "set terminal pngcairo size 900,650 font 'sans,12'\n"
        << "set output 'profile.png.tmp'\n"
        << "set datafile separator ','\n"
-       << "set grid\nset key left top\n"
+       << "set grid\n"
+       << (chute ? "set key center center\n" : "set key left top\n")
        << "set title '" << scene_name(summary.scene) << ", " << summary.rheology
        << "'\n";
     const std::string fe_cols  = chute ? "1:2" : "2:1";

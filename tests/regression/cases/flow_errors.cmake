@@ -2,3 +2,9 @@
 cohflow_regression(flow_angle_out_of_range VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_steep_angle.prm
   EXPECT_ERROR "flow_steep_angle.prm:3: parameter 'Scene/Angle': .*no steady flow")
+cohflow_regression(flow_unknown_model VERB flow
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_unknown_model.prm
+  EXPECT_ERROR "Line <3>.*Model.*cohesive mu\\(I\\)")
+cohflow_regression(flow_wide_chute VERB flow
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_wide_chute.prm
+  EXPECT_ERROR "parameter 'Scene/Confining pressure': .*no steady flow")
