@@ -11,6 +11,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -84,10 +85,12 @@ namespace cohflow::coupling
         return limit;
       }
 
-      std::size_t
-      n_pending() const
+      /// Hands out nothing more.
+      void
+      stop()
       {
-        return tasks.size();
+        std::lock_guard<std::mutex> lock(mutex);
+        limit = next;
       }
 
     private:
@@ -342,6 +345,22 @@ namespace cohflow::coupling
            MPI_Comm          comm,
            int               n_ranks)
     {
+      // A merge that throws (the table cannot be written) stops the
+      // handing out; running cells finish, remote ranks are released, and
+      // the first error is rethrown at the end.
+      std::exception_ptr error;
+      const auto         merge = [&](const RunRecord &r) {
+        try
+          {
+            gatherer.merge(r);
+          }
+        catch (...)
+          {
+            if (!error)
+              error = std::current_exception();
+            dispenser.stop();
+          }
+      };
       Mailbox mailbox;
       mailbox.n_workers = n_threads;
       std::vector<std::thread> workers;
@@ -366,7 +385,7 @@ namespace cohflow::coupling
                   busy                    = true;
                   const std::string bytes = receive(status, comm);
                   if (!bytes.empty())
-                    gatherer.merge(decode_record(bytes));
+                    merge(decode_record(bytes));
                   if (const auto task = dispenser.take())
                     send(encode(*task), status.MPI_SOURCE, tag_task, comm);
                   else
@@ -379,12 +398,14 @@ namespace cohflow::coupling
           const auto wait = std::chrono::milliseconds(
             busy ? 0 : (remote_running > 0 ? 5 : 200));
           for (const auto &r : mailbox.collect(wait))
-            gatherer.merge(r);
+            merge(r);
         }
       for (auto &w : workers)
         w.join();
       for (const auto &r : mailbox.collect(std::chrono::milliseconds(0)))
-        gatherer.merge(r);
+        merge(r);
+      if (error)
+        std::rethrow_exception(error);
     }
   } // namespace
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <random>
+#include <thread>
 
 namespace fs = std::filesystem;
 using namespace cohflow::coupling;
@@ -250,4 +251,28 @@ TEST(Campaign, FiguresOfACalibratedTable)
     }
   // A failing gnuplot is reported, not thrown.
   EXPECT_NE(write_figures(t, dir, "false"), "");
+}
+
+TEST(Campaign, AnUnwritableTableStopsTheCampaignCleanly)
+{
+  MicroModel      m;
+  RheologyTable   t = grid();
+  CampaignOptions o;
+  o.threads        = 3;
+  std::size_t seen = 0;
+  o.persist        = [&](const RheologyTable &) {
+    if (++seen == 2)
+      throw std::runtime_error("disk full (test)");
+  };
+  // Cells of 20 ms, so that the main thread merges while workers run.
+  const CellRunner slow = [&m](const CellTask &c) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return m(c);
+  };
+  EXPECT_THROW(run_campaign(t, slow, o), std::runtime_error);
+  // Handing out stops at the failure: beyond the 2 merged cells, each of
+  // the 3 workers may have one cell running and one finished but not yet
+  // merged when the main thread sees the failure.
+  EXPECT_LE(m.calls, 2 + 2 * 3);
+  EXPECT_EQ(t.runs().size(), std::size_t(m.calls)); // nothing computed is lost
 }
