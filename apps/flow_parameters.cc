@@ -194,6 +194,12 @@ namespace cohflow::apps
                       std::to_string(d.global_refinements),
                       Patterns::Integer(0, 12),
                       "");
+    prm.declare_entry("Periodic strip",
+                      d.periodic_strip ? "true" : "false",
+                      Patterns::Bool(),
+                      "Inclined plane and vertical chute: periodic sides "
+                      "(two columns of cells) instead of zero-flux sides; the "
+                      "same 1D solution either way.");
     prm.declare_entry(
       "Adaptive cycles",
       std::to_string(d.adaptive_cycles),
@@ -218,6 +224,7 @@ namespace cohflow::apps
     discretization.coarse_cells       = prm.get_integer("Coarse cells");
     discretization.global_refinements = prm.get_integer("Global refinements");
     discretization.adaptive_cycles    = prm.get_integer("Adaptive cycles");
+    discretization.periodic_strip     = prm.get_bool("Periodic strip");
     discretization.refine_fraction    = prm.get_double("Refine fraction");
     discretization.coarsen_fraction   = prm.get_double("Coarsen fraction");
     prm.leave_subsection();

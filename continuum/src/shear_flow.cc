@@ -16,6 +16,7 @@
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/solver_cg.h>
@@ -221,6 +222,11 @@ namespace cohflow::continuum
 
     void
     make_grid();
+    unsigned int
+    strip_columns() const
+    {
+      return problem.discretization.periodic_strip ? 2 : 1;
+    }
     void
     setup_system();
     double
@@ -343,14 +349,27 @@ namespace cohflow::continuum
     const unsigned int  n = problem.discretization.coarse_cells;
     const double        L = scene.s_max() - scene.s_min();
     if (scene.is_strip())
-      // One column of square cells: with zero flux through the sides the
-      // solution is exactly the 1D depth (or cross-channel) profile.
-      GridGenerator::subdivided_hyper_rectangle(triangulation,
-                                                {1u, n},
-                                                Point<dim>(0, scene.s_min()),
-                                                Point<dim>(L / n,
-                                                           scene.s_max()),
-                                                true);
+      {
+        // One column of square cells (two if periodic: p4est does not
+        // connect a tree to itself). With zero flux through the sides, or
+        // periodic sides, the solution is exactly the 1D depth (or
+        // cross-channel) profile.
+        const unsigned int columns = strip_columns();
+        GridGenerator::subdivided_hyper_rectangle(triangulation,
+                                                  {columns, n},
+                                                  Point<dim>(0, scene.s_min()),
+                                                  Point<dim>(columns * L / n,
+                                                             scene.s_max()),
+                                                  true);
+        if (problem.discretization.periodic_strip)
+          {
+            std::vector<GridTools::PeriodicFacePair<
+              parallel::distributed::Triangulation<dim>::cell_iterator>>
+              pairs;
+            GridTools::collect_periodic_faces(triangulation, 0, 1, 0, pairs);
+            triangulation.add_periodicity(pairs);
+          }
+      }
     else
       {
         // Even number of columns so that y = 0 is a mesh line.
@@ -378,6 +397,8 @@ namespace cohflow::continuum
     constraints.clear();
     constraints.reinit(locally_relevant);
     DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+    if (scene.is_strip() && problem.discretization.periodic_strip)
+      DoFTools::make_periodicity_constraints(dof_handler, 0, 1, 0, constraints);
     for (const auto id : scene.walls())
       VectorTools::interpolate_boundary_values(dof_handler,
                                                id,
@@ -777,8 +798,8 @@ namespace cohflow::continuum
         }
     flux = Utilities::MPI::sum(flux, comm);
     if (scene.is_strip())
-      flux /=
-        (scene.s_max() - scene.s_min()) / problem.discretization.coarse_cells;
+      flux /= strip_columns() * (scene.s_max() - scene.s_min()) /
+              problem.discretization.coarse_cells;
     summary.flux = flux;
 
     summary.n_cells = triangulation.n_global_active_cells();

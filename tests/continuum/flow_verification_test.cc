@@ -140,3 +140,22 @@ TEST(FlowVerification, RegularizationErrorVanishesAsEpsilonDecreases)
   EXPECT_LT(errors[1], 0.5 * errors[0]);
   EXPECT_LT(errors[2], errors[1]);
 }
+
+TEST(FlowVerification, PeriodicStripEqualsZeroFluxStrip)
+{
+  // The 2D periodic version of the inclined plane: periodic sides and
+  // zero-flux sides give the same y-independent solution, to solver
+  // tolerance (Newton to 1e-7 ||F||, CG 1e-8: 1e-6 relative margin).
+  auto       c                            = cohesive_plane_case(1.0);
+  const auto a                            = c.run();
+  c.problem.discretization.periodic_strip = true;
+  const auto b                            = c.run();
+  ASSERT_TRUE(a.converged && b.converged) << b.diagnosis;
+  // Two columns of cells, the right side identified with the left one.
+  EXPECT_EQ(b.n_cells, 2 * a.n_cells);
+  EXPECT_NEAR(b.flux, a.flux, 1e-6 * a.flux);
+  EXPECT_NEAR(b.surface_velocity,
+              a.surface_velocity,
+              1e-6 * a.surface_velocity);
+  EXPECT_NEAR(b.reference_l2_error, a.reference_l2_error, 1e-6);
+}

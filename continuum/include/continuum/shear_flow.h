@@ -59,9 +59,12 @@ namespace cohflow::continuum
     unsigned int degree             = 2; ///< Q_k
     unsigned int coarse_cells       = 4; ///< across the profile direction
     unsigned int global_refinements = 3;
-    unsigned int adaptive_cycles    = 0; ///< Kelly refinement cycles after
-    double       refine_fraction    = 0.3;
-    double       coarsen_fraction   = 0.0;
+    /// Plane and chute strips: periodic sides instead of zero flux (the 2D
+    /// periodic version of the same 1D problem).
+    bool         periodic_strip   = false;
+    unsigned int adaptive_cycles  = 0; ///< Kelly refinement cycles after
+    double       refine_fraction  = 0.3;
+    double       coarsen_fraction = 0.0;
   };
 
   struct NonlinearSolverSettings

@@ -5,3 +5,11 @@
 cohflow_regression(flow_plane_cohesive VERB flow
   PRM ${PROJECT_SOURCE_DIR}/data/scenes/inclined_plane_cohesive.prm
   ABS 1e-6 REL 1e-6)
+# The same plane as a periodic 2D strip on 2 ranks against the same profile:
+# periodicity and zero lateral flux give one 1D solution, and the
+# distributed run equals the serial one (tolerances as above).
+cohflow_regression(flow_plane_periodic_mpi VERB flow RANKS 2
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_plane_periodic.prm
+  ABS 1e-6 REL 1e-6)
+set_tests_properties(regression.flow_plane_periodic_mpi PROPERTIES ENVIRONMENT
+  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
