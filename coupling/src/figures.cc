@@ -25,14 +25,15 @@ namespace cohflow::coupling
       return out.str();
     }
 
-    /// Fitted parameters by name (only from fits that succeeded).
+    /// Fitted parameters by name: every finite one, also of fits flagged
+    /// for undetermined parameters (their curve still describes the data).
     std::map<std::string, double>
     fitted(const RheologyTable &t)
     {
       std::map<std::string, double> p;
       for (const auto &f : t.fits())
-        if (f.ok)
-          for (const auto &q : f.parameters)
+        for (const auto &q : f.parameters)
+          if (std::isfinite(q.value))
             p[q.name] = q.value;
       return p;
     }

@@ -186,6 +186,16 @@ namespace cohflow::coupling
       std::ostringstream out;
       out << (result.ok ? "converged" : "did not converge") << " (LM status "
           << int(info) << ", " << lm.nfev << " evaluations)";
+      // A parameter whose 1-sigma error exceeds its value is not determined
+      // by the data (e.g. mu2 and I0 when the I range is too narrow): the
+      // curve may still describe the data, the parameters cannot be used.
+      for (const auto &p : result.parameters)
+        if (result.ok && !(p.error < std::abs(p.value)))
+          {
+            result.ok = false;
+            out << "; " << p.name << " is not determined by the data (error "
+                << p.error << " > |" << p.value << "|)";
+          }
       result.message = out.str();
       return result;
     }
@@ -335,7 +345,20 @@ namespace cohflow::coupling
         result.ok = false;
         result.message += "; the joint polish left the collapse optimum";
       }
-    const double a_fit = result.ok ? result["alpha"].value : alpha;
+    const double a_fit = result["alpha"].value;
+    if (!(a_fit >= 0 && a_fit <= alpha_max))
+      {
+        // The unconstrained polish left the search range: report the
+        // collapse optimum, with alpha undetermined.
+        FitResult bounded = at;
+        bounded.ok        = false;
+        bounded.dof       = result.dof;
+        bounded.parameters.push_back({"alpha", alpha, NAN});
+        bounded.message += "; alpha is not determined in [0, " +
+                           std::to_string(alpha_max) +
+                           "] (the joint fit left the range)";
+        return bounded;
+      }
     if (result.ok && (a_fit <= 1e-9 || a_fit >= alpha_max))
       result.message += "; alpha at the end of its search range [0, " +
                         std::to_string(alpha_max) + "]";
@@ -430,7 +453,14 @@ namespace cohflow::coupling
       }));
     fits.push_back(mu.summary("mu_of_I"));
     double alpha = 0;
-    if (mu.ok)
+    // c/p needs the mu(I) curve over the data, not determined parameters:
+    // a converged fit with finite parameters serves.
+    const bool mu_curve =
+      std::all_of(mu.parameters.begin(),
+                  mu.parameters.end(),
+                  [](const auto &p) { return std::isfinite(p.value); }) &&
+      !mu.parameters.empty();
+    if (mu_curve)
       {
         table.set_cohesion(cohesion_values(table, mu));
         const FitResult coh =
