@@ -2,6 +2,7 @@
 #include <coupling/fits.h>
 #include <coupling/output_directory.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -110,6 +111,17 @@ namespace cohflow::coupling
       for (const char *name :
            {"mu1", "mu2", "I0", "k0", "beta", "alpha", "nu_max0", "eta0"})
         out << name << " = " << number(get(p, name)) << "\n";
+      // The q/p axis follows the means: one noisy cell's std over records
+      // (p near 0 in a small fast cell) must not flatten the figure.
+      double qp_max = 0;
+      for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
+        for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+          {
+            const double q = t.point(i, j).fields.at("q_over_p").mean;
+            if (std::isfinite(q))
+              qp_max = std::max(qp_max, q);
+          }
+      out << "qpmax = " << number(qp_max > 0 ? 1.25 * qp_max : 1.0) << "\n";
       out << "if (alpha != alpha) alpha = 0\n"
           << "mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)\n"
           << "cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))\n"
@@ -155,7 +167,7 @@ namespace cohflow::coupling
       std::vector<Figure> f;
       f.push_back(
         {"fig3a_q_over_p",
-         "set logscale x\nset xlabel 'I'\nset ylabel 'q/p'\n"
+         "set logscale x\nset xlabel 'I'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
          "set title 'q/p vs I (error bars: std over records)'\nplot " +
            points(1, 3, 4) +
            (mu_ok ?
@@ -206,16 +218,17 @@ namespace cohflow::coupling
            "set key right top\nset ylabel 'Z'\nplot " + points(13, 9, 10) +
            "\nset key left top\nset ylabel 'a_c'\nplot " + points(13, 11, 12) +
            "\nunset multiplot\n"});
-      f.push_back({"fig7_q_over_p_vs_Ic",
-                   "set logscale x\nset xlabel 'I_c'\nset ylabel 'q/p'\n"
-                   "set title 'q/p vs I_c with the analytic estimates "
-                   "(P4, P6, P8)'\nset samples 300\nplot " +
-                     points(13, 3, 4) +
-                     (mu_ok && coh_ok ?
-                        ", for [j=1:N] qp(x, eta(j)) with lines lw 1.5 lc j "
-                        "notitle" :
-                        "") +
-                     "\n"});
+      f.push_back(
+        {"fig7_q_over_p_vs_Ic",
+         "set logscale x\nset xlabel 'I_c'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
+         "set title 'q/p vs I_c with the analytic estimates "
+         "(P4, P6, P8)'\nset samples 300\nplot " +
+           points(13, 3, 4) +
+           (mu_ok && coh_ok ?
+              ", for [j=1:N] qp(x, eta(j)) with lines lw 1.5 lc j "
+              "notitle" :
+              "") +
+           "\n"});
       return f;
     }
 
