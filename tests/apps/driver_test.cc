@@ -174,9 +174,15 @@ TEST_F(DriverTest, GoodFileRunsAndRecordsParameters)
 }
 
 // Messages are printed by rank 0 only; other ranks check exit codes and files.
-#define EXPECT_MESSAGE(text) \
-  if (is_root())             \
-  EXPECT_NE(messages.find(text), std::string::npos) << messages
+#define EXPECT_MESSAGE(text)                                             \
+  do                                                                     \
+    {                                                                    \
+      if (is_root())                                                     \
+        {                                                                \
+          EXPECT_NE(messages.find(text), std::string::npos) << messages; \
+        }                                                                \
+    }                                                                    \
+  while (false)
 
 TEST_F(DriverTest, TypoNamesFileLineAndEntry)
 {
