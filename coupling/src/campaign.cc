@@ -1,4 +1,5 @@
 #include <coupling/campaign.h>
+#include <coupling/shear_recorder.h>
 #include <dem/binary_io.h>
 
 // The C API only (MPI::MPI_C): no C++ bindings.
@@ -507,33 +508,23 @@ namespace cohflow::coupling
     dem::ShearCell cell(p);
     cell.prepare();
 
-    dem::MeasurementSettings settings = setup.settings;
-    settings.chi                      = cell.chi();
-    settings.n_profile_bins =
+    // The recorder of `cohflow shear`: a campaign cell measures exactly as
+    // a single run does.
+    const std::size_t bins =
       setup.profile_bins > 0 ?
         setup.profile_bins :
         std::max<std::size_t>(4, std::lround(setup.estimated_height));
-    dem::StressAverage stress(settings.wall_exclusion);
-    ShearTimeSeries    series;
-    std::uint64_t      failures0 = 0;
+    const dem::MeasurementSettings settings =
+      ShearRecorder::settings_for(cell, setup.settings, bins);
+    ShearRecorder recorder(settings, p.record_interval);
+    recorder.start(cell);
     while (cell.strain() < p.shear_strain)
       {
         cell.advance();
-        stress.add(cell.snapshot());
-        if (cell.strain() >= (series.size() + 1) * p.record_interval)
-          {
-            const auto m =
-              dem::measure(cell.snapshot(), settings, stress.mean());
-            NamedValues values = record_columns(cell.strain(), m);
-            const auto  failed = cell.summary().steps_not_converged;
-            values.push_back(
-              {"nlgs_steps_not_converged", double(failed - failures0)});
-            failures0 = failed;
-            series.append(values, m);
-            stress.reset();
-          }
+        recorder.after_step(cell, cell.snapshot());
       }
-    const ShearSummary summary = summarize(series, setup.rules);
+    const ShearTimeSeries &series  = recorder.series();
+    const ShearSummary     summary = summarize(series, setup.rules);
 
     RunRecord record;
     record.status         = status_of(summary);
