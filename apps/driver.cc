@@ -138,8 +138,9 @@ namespace cohflow::apps
         report(error);
         return exit_user_error;
       }
-    const coupling::OutputDirectory output(dir,
-                                           coupling::ExistingResults::resume);
+    // Checked and created by rank 0 in prepare_output().
+    const auto output =
+      coupling::OutputDirectory::prepared(dir, policy(options));
     if (is_root())
       coupling::write_text_atomically(output.file("parameters.prm"), used);
 

@@ -49,6 +49,15 @@ namespace cohflow::coupling
     });
   }
 
+  OutputDirectory
+  OutputDirectory::prepared(fs::path path, ExistingResults policy)
+  {
+    OutputDirectory dir;
+    dir.root   = std::move(path);
+    dir.policy = policy;
+    return dir;
+  }
+
   OutputDirectory::OutputDirectory(fs::path path, ExistingResults policy)
     : root(std::move(path))
     , policy(policy)

@@ -87,10 +87,16 @@ namespace
                              "must be >= Minimum diameter (" +
                                std::to_string(d_min) + ")");
     }
+    bool
+    can_resume() const override
+    {
+      return true;
+    }
     int
     run(const RunContext &context) override
     {
       ++n_runs;
+      saw_resuming = context.output.resuming();
       if (is_root())
         std::ofstream(context.output.file("result.txt")) << n_disks << "\n";
       return 0;
@@ -98,7 +104,8 @@ namespace
 
     long   n_disks = 0;
     double d_min = 0, d_max = 0;
-    int    n_runs = 0;
+    int    n_runs       = 0;
+    bool   saw_resuming = false;
   };
 
   struct DriverTest : ::testing::Test
@@ -135,12 +142,13 @@ namespace
 
     // Runs the probe verb; returns exit code, stores stderr in `messages`.
     int
-    drive_probe(const fs::path &prm, bool force = false)
+    drive_probe(const fs::path &prm, bool force = false, bool resume = false)
     {
       DriverOptions options;
       options.parameter_file = prm;
       options.output         = dir / "out";
       options.force          = force;
+      options.resume         = resume;
       options.quiet          = true;
       ::testing::internal::CaptureStderr();
       const int code = drive(verb, options);
@@ -253,6 +261,29 @@ TEST_F(DriverTest, ExistingResultsNeedForce)
   EXPECT_EQ(verb.n_runs, 1);
   EXPECT_EQ(drive_probe(prm, /*force=*/true), 0);
   EXPECT_EQ(verb.n_runs, 2);
+}
+
+TEST_F(DriverTest, VerbKnowsWhetherItResumesOrOverwrites)
+{
+  const auto prm = write_prm(good);
+  ASSERT_EQ(drive_probe(prm), 0);
+  EXPECT_FALSE(verb.saw_resuming);
+  ASSERT_EQ(drive_probe(prm, /*force=*/true), 0);
+  EXPECT_FALSE(verb.saw_resuming); // --force restarts, it does not resume
+  ASSERT_EQ(drive_probe(prm, /*force=*/false, /*resume=*/true), 0);
+  EXPECT_TRUE(verb.saw_resuming);
+  EXPECT_EQ(drive_probe(prm, /*force=*/true, /*resume=*/true), 2);
+}
+
+TEST_F(DriverTest, ResumeRefusesChangedParameters)
+{
+  ASSERT_EQ(drive_probe(write_prm(good)), 0);
+  const auto changed = write_prm("subsection Sample\n"
+                                 "  set Number of disks = 300\n"
+                                 "end\n");
+  EXPECT_EQ(drive_probe(changed, /*force=*/false, /*resume=*/true), 2);
+  EXPECT_MESSAGE("the parameters differ");
+  EXPECT_EQ(verb.n_runs, 1);
 }
 
 TEST_F(DriverTest, PrintParametersDocumentsEveryEntry)

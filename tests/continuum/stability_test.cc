@@ -93,7 +93,9 @@ TEST(Stability, SmallEpsilonStillConverges)
   // Plug viscosity tau_y/eps ~ 1e8 Pa s: either the residual reaches the
   // tolerance or the solver says it did not.
   if (!s.converged)
-    EXPECT_NE(s.diagnosis.find("did not reach"), std::string::npos);
+    {
+      EXPECT_NE(s.diagnosis.find("did not reach"), std::string::npos);
+    }
   EXPECT_LT(s.final_residual, 1e-5);
   const double zp = coupling::constant_cohesion_plug_thickness(
     40, c.rho_b(), 9.81, c.theta(), 0.29);

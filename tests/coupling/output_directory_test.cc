@@ -41,6 +41,16 @@ TEST(OutputDirectory, RefusesExistingResultsUnlessForcedOrResumed)
   fs::remove_all(dir);
 }
 
+TEST(OutputDirectory, PreparedKeepsThePolicyAndTouchesNothing)
+{
+  const fs::path dir = fresh_dir("prepared");
+  const auto     out = OutputDirectory::prepared(dir, ExistingResults::resume);
+  EXPECT_TRUE(out.resuming());
+  EXPECT_FALSE(
+    OutputDirectory::prepared(dir, ExistingResults::overwrite).resuming());
+  EXPECT_FALSE(fs::exists(dir));
+}
+
 TEST(OutputDirectory, FailedWriteLeavesTargetUntouchedAndNoTemporary)
 {
   const fs::path        dir = fresh_dir("atomic");

@@ -18,7 +18,7 @@ function(cohflow_regression name)
   endif()
   set(args -DCOHFLOW=$<TARGET_FILE:cohflow> -DVERB=${R_VERB}
     -DPRM=${R_PRM} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}
-    -DRANKS=${R_RANKS} "-DMPIEXEC=${COHFLOW_MPIEXEC}"
+    -DRANKS=${R_RANKS} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
     -DNUMDIFF=${NUMDIFF} -DABS=${R_ABS} -DREL=${R_REL}
     -DEXPECTED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/expected/${name})
   if(DEFINED R_EXPECT_ERROR)

@@ -7,7 +7,9 @@
 file(REMOVE_RECURSE ${OUT})
 set(command ${COHFLOW} ${VERB} ${PRM} --output ${OUT} --force --quiet)
 if(RANKS GREATER 1)
-  set(command ${MPIEXEC} -np ${RANKS} ${command})
+  # As root (CI, containers) Open MPI needs --allow-run-as-root; 2 ranks on a
+  # machine that may report fewer slots need --oversubscribe.
+  set(command ${MPIEXEC} --allow-run-as-root --oversubscribe -np ${RANKS} ${command})
 endif()
 execute_process(COMMAND ${command}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)

@@ -47,6 +47,11 @@ namespace cohflow::coupling
     /// files and @p policy is ExistingResults::refuse.
     OutputDirectory(std::filesystem::path path, ExistingResults policy);
 
+    /// A directory that has already been checked and created (by rank 0
+    /// of an MPI run): no file-system access, so no race with its writes.
+    static OutputDirectory
+    prepared(std::filesystem::path path, ExistingResults policy);
+
     const std::filesystem::path &
     path() const
     {
@@ -67,7 +72,9 @@ namespace cohflow::coupling
     }
 
   private:
+    OutputDirectory() = default;
+
     std::filesystem::path root;
-    ExistingResults       policy;
+    ExistingResults       policy = ExistingResults::refuse;
   };
 } // namespace cohflow::coupling

@@ -4,10 +4,10 @@
 // a plain copy, decoupled from the engine's internal storage, so that
 // measurements, writers and tests need not know how the engine works.
 
-#include <Eigen/Core>
-
 #include <cstddef>
 #include <vector>
+
+#include <Eigen/Core>
 
 namespace cohflow::dem
 {

@@ -9,11 +9,6 @@ cohflow_regression(calibrate_tiny VERB calibrate
 cohflow_regression(calibrate_tiny_mpi VERB calibrate
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
   RANKS 2 ABS 1e-9 REL 1e-7)
-# cohflow_regression passes COHFLOW_MPIEXEC's flags as separate -D
-# arguments, so mpiexec runs without them; Open MPI's environment variables
-# say the same (root in CI containers, 2 ranks on 2 cores).
-set_tests_properties(regression.calibrate_tiny_mpi PROPERTIES ENVIRONMENT
-  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # Stop after one cell (--max-cells 1), --resume: the same table, and only
 # the three missing cells run in the second session.

@@ -11,7 +11,3 @@ cohflow_regression(flow_channel VERB flow
 cohflow_regression(flow_channel_mpi VERB flow RANKS 2
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_channel_small.prm
   ABS 1e-6 REL 1e-6)
-# The harness's MPIEXEC list loses its flags on the way through add_test
-# (reported); Open MPI reads the same settings from the environment.
-set_tests_properties(regression.flow_channel_mpi PROPERTIES ENVIRONMENT
-  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

@@ -11,5 +11,3 @@ cohflow_regression(flow_plane_cohesive VERB flow
 cohflow_regression(flow_plane_periodic_mpi VERB flow RANKS 2
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_plane_periodic.prm
   ABS 1e-6 REL 1e-6)
-set_tests_properties(regression.flow_plane_periodic_mpi PROPERTIES ENVIRONMENT
-  "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
