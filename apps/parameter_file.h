@@ -12,6 +12,10 @@
 
 namespace cohflow::apps
 {
+  /// Patterns::Double(min) admits min itself: strictly positive values use
+  /// a tiny minimum instead.
+  inline const dealii::Patterns::Double positive(1e-300);
+
   /// A value that passed its Pattern but is inconsistent with the physics or
   /// with another value (e.g. dmax < dmin). Thrown by parse_parameters().
   class ParameterError : public std::runtime_error

@@ -17,9 +17,6 @@ namespace cohflow::apps
   {
     constexpr double pi = 3.14159265358979323846;
 
-    // Patterns::Double(min) admits min itself: strictly positive values use
-    // a tiny minimum instead.
-    const Patterns::Double positive(1e-300);
 
     std::string
     str(double x)

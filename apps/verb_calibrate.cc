@@ -25,6 +25,7 @@
 
 #include "calibrate_parameters.h"
 #include "parameter_file.h"
+#include "progress.h"
 #include "verb.h"
 
 namespace cohflow::apps
@@ -39,21 +40,6 @@ namespace cohflow::apps
       return dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
     }
 
-    std::string
-    duration(double seconds)
-    {
-      const long         s = std::lround(std::max(0.0, seconds));
-      std::ostringstream out;
-      if (s >= 3600)
-        out << s / 3600 << "h" << std::setw(2) << std::setfill('0')
-            << (s % 3600) / 60 << "m";
-      else if (s >= 60)
-        out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60
-            << "s";
-      else
-        out << s << "s";
-      return out.str();
-    }
 
     /// The last cell's result in one line.
     std::string

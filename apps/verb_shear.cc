@@ -23,6 +23,7 @@
 #include <sstream>
 
 #include "parameter_file.h"
+#include "progress.h"
 #include "shear_parameters.h"
 #include "verb.h"
 
@@ -41,21 +42,6 @@ namespace cohflow::apps
       return std::chrono::duration<double>(Clock::now() - start).count();
     }
 
-    std::string
-    duration(double seconds)
-    {
-      const long         s = std::lround(std::max(0.0, seconds));
-      std::ostringstream out;
-      if (s >= 3600)
-        out << s / 3600 << "h" << std::setw(2) << std::setfill('0')
-            << (s % 3600) / 60 << "m";
-      else if (s >= 60)
-        out << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60
-            << "s";
-      else
-        out << s << "s";
-      return out.str();
-    }
 
     // One bin per mean diameter of the expected gap unless set.
     std::size_t
