@@ -1,6 +1,7 @@
 #include <coupling/hdf5.h>
 
 #include <gtest/gtest.h>
+#include <scratch.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -13,10 +14,7 @@ namespace
   fs::path
   scratch(const std::string &name)
   {
-    const fs::path dir =
-      fs::temp_directory_path() / ("cohflow_hdf5_" + std::to_string(getpid()));
-    fs::create_directories(dir);
-    return dir / name;
+    return cohflow::testing::scratch_file("hdf5", name);
   }
 
   void

@@ -2,6 +2,7 @@
 #include <coupling/rheology_table.h>
 
 #include <gtest/gtest.h>
+#include <scratch.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -16,10 +17,7 @@ namespace
   fs::path
   scratch(const std::string &name)
   {
-    const fs::path dir =
-      fs::temp_directory_path() / ("cohflow_table_" + std::to_string(getpid()));
-    fs::create_directories(dir);
-    return dir / name;
+    return cohflow::testing::scratch_file("table", name);
   }
 
   RunRecord

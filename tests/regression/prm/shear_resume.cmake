@@ -15,8 +15,11 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "uninterrupted run failed (${rc}): ${err}")
 endif()
 
+# Fine steps: between the first checkpoint and the end of the run there may
+# be only about a second, and the run's speed varies with the machine's load.
 set(interrupted FALSE)
-foreach(timeout 2 3 4 6 9 14 20)
+foreach(timeout 1 1.25 1.5 1.75 2 2.25 2.5 2.75 3 3.25 3.5 3.75 4 4.25 4.5
+    4.75 5 5.5 6 6.5 7 8 9 10 12 14 17 20)
   file(REMOVE_RECURSE ${cut})
   execute_process(COMMAND ${COHFLOW} shear ${PRM} --output ${cut} --quiet
     TIMEOUT ${timeout} RESULT_VARIABLE rc ERROR_QUIET)
