@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -53,6 +54,108 @@ namespace cohflow::coupling
         << first_decreasing_I << ", " << last_decreasing_I
         << "] (min dtau/dI / p = " << min_slope
         << "); steady solutions are not unique there (shear banding)";
+    return out.str();
+  }
+
+  double
+  QueryCoverage::fraction_inside() const
+  {
+    return n_queries > 0 ? double(n_inside) / n_queries : 1.0;
+  }
+
+  double
+  QueryCoverage::mean_relative_error() const
+  {
+    return n_with_error > 0 ? sum_relative_error / n_with_error : 0.0;
+  }
+
+  void
+  QueryCoverage::merge(const QueryCoverage &o)
+  {
+    tracked = tracked || o.tracked;
+    if (source.empty())
+      source = o.source, policy = o.policy, note = o.note;
+    n_queries += o.n_queries;
+    n_inside += o.n_inside;
+    n_below_I += o.n_below_I;
+    n_above_I += o.n_above_I;
+    n_below_eta += o.n_below_eta;
+    n_above_eta += o.n_above_eta;
+    n_flagged += o.n_flagged;
+    min_I   = std::min(min_I, o.min_I);
+    max_I   = std::max(max_I, o.max_I);
+    min_eta = std::min(min_eta, o.min_eta);
+    max_eta = std::max(max_eta, o.max_eta);
+    n_with_error += o.n_with_error;
+    sum_relative_error += o.sum_relative_error;
+    max_relative_error = std::max(max_relative_error, o.max_relative_error);
+  }
+
+  std::string
+  QueryCoverage::message() const
+  {
+    std::ostringstream out;
+    if (tracked && n_inside < n_queries)
+      out << 100 * (1 - fraction_inside()) << " % of the " << n_queries
+          << " rheology queries fell outside " << source << " (I below "
+          << n_below_I << ", above " << n_above_I << "; eta below "
+          << n_below_eta << ", above " << n_above_eta << "; queried I in ["
+          << min_I << ", " << max_I << "], eta in [" << min_eta << ", "
+          << max_eta << "]) and got: " << policy << ". ";
+    if (tracked && n_flagged > 0)
+      out << n_flagged << " queries used flagged (not ok) table points. ";
+    out << note;
+    std::string s = out.str();
+    while (!s.empty() && s.back() == ' ')
+      s.pop_back();
+    return s;
+  }
+
+  std::string
+  QueryCoverage::to_text() const
+  {
+    std::ostringstream out;
+    out << "rheology queries (" << source << "): " << n_queries << ", "
+        << 100 * fraction_inside() << " % inside; queried I in [" << min_I
+        << ", " << max_I << "], eta in [" << min_eta << ", " << max_eta
+        << "]; outside: " << policy << "\n"
+        << "relative stress standard error (inside queries): max "
+        << max_relative_error << ", mean " << mean_relative_error() << "\n";
+    return out.str();
+  }
+
+  std::string
+  QueryCoverage::to_json() const
+  {
+    auto quoted = [](const std::string &s) {
+      std::string q = "\"";
+      for (char c : s)
+        q +=
+          (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+      return q + "\"";
+    };
+    std::ostringstream out;
+    out << std::setprecision(10) << "{\n"
+        << "  \"source\": " << quoted(source) << ",\n"
+        << "  \"out_of_range\": " << quoted(policy) << ",\n"
+        << "  \"queries\": " << n_queries << ",\n"
+        << "  \"inside\": " << n_inside << ",\n"
+        << "  \"fraction_inside\": " << fraction_inside() << ",\n"
+        << "  \"below_I\": " << n_below_I << ",\n"
+        << "  \"above_I\": " << n_above_I << ",\n"
+        << "  \"below_eta\": " << n_below_eta << ",\n"
+        << "  \"above_eta\": " << n_above_eta << ",\n"
+        << "  \"flagged\": " << n_flagged << ",\n"
+        << "  \"min_I\": " << min_I << ",\n"
+        << "  \"max_I\": " << max_I << ",\n"
+        << "  \"min_eta\": " << min_eta << ",\n"
+        << "  \"max_eta\": " << max_eta << ",\n"
+        << "  \"queries_with_error\": " << n_with_error << ",\n"
+        << "  \"max_relative_stress_error\": " << max_relative_error << ",\n"
+        << "  \"mean_relative_stress_error\": " << mean_relative_error()
+        << ",\n"
+        << "  \"note\": " << quoted(note) << "\n"
+        << "}\n";
     return out.str();
   }
 
@@ -120,9 +223,10 @@ namespace cohflow::coupling
                              double       I_max,
                              unsigned int n) const
   {
-    FlowCurveCheck check;
-    bool           first = true;
-    const double   ratio = std::log(I_max / I_min) / std::max(1u, n - 1);
+    const UncountedQueries diagnostic(*this);
+    FlowCurveCheck         check;
+    bool                   first = true;
+    const double ratio = std::log(I_max / I_min) / std::max(1u, n - 1);
     for (unsigned int i = 0; i < n; ++i)
       {
         const double      I     = I_min * std::exp(ratio * i);

@@ -94,9 +94,10 @@ namespace cohflow::coupling
                         unsigned int      n_intervals,
                         double            pressure_floor)
   {
-    ReferenceProfile profile;
-    const double     ds    = layer.length / n_intervals;
-    double           p_max = 0;
+    const UncountedQueries diagnostic(law); // a reference, not a solve
+    ReferenceProfile       profile;
+    const double           ds    = layer.length / n_intervals;
+    double                 p_max = 0;
     for (unsigned int i = 0; i <= n_intervals; ++i)
       p_max = std::max(p_max, layer.pressure(i * ds));
     const double p_min = pressure_floor * p_max;

@@ -1,4 +1,5 @@
 #include <coupling/rheology_registry.h>
+#include <coupling/rheology_tabulated.h>
 
 #include <algorithm>
 #include <cmath>
@@ -174,11 +175,44 @@ namespace cohflow::coupling
            [](const RheologyParameters &p) {
              return std::make_unique<CohesiveMuI>(p);
            }});
+        e.push_back({"DEM table",
+                     "tau = p (q/p)(I, eta) interpolated in a cohflow rheology "
+                     "table ('Table file'; monotone cubic in ln I, linear in "
+                     "eta, 'Out of range' policy, coverage and standard error "
+                     "in the summary)",
+                     make_tabulated_rheology});
         return e;
       }();
       return entries;
     }
   } // namespace
+
+  std::string
+  to_string(OutOfRangePolicy policy)
+  {
+    switch (policy)
+      {
+        case OutOfRangePolicy::error:
+          return "error";
+        case OutOfRangePolicy::clamp:
+          return "clamp";
+        case OutOfRangePolicy::closed_form:
+          return "closed form";
+      }
+    return "";
+  }
+
+  OutOfRangePolicy
+  out_of_range_policy_from_name(const std::string &name)
+  {
+    for (auto p : {OutOfRangePolicy::error,
+                   OutOfRangePolicy::clamp,
+                   OutOfRangePolicy::closed_form})
+      if (to_string(p) == name)
+        return p;
+    throw std::invalid_argument("unknown out-of-range policy '" + name +
+                                "' (error, clamp, closed form)");
+  }
 
   void
   register_rheology(const std::string &name,

@@ -14,6 +14,8 @@
 // The paper's (P5) prints "- mu(I)" after dividing by cos phi'; taken
 // literally it gives c != 0 at eta = 0, so we use (P4) as written.
 
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,54 @@ namespace cohflow::coupling
     message() const;
   };
 
+  /// What a law with a bounded domain (a table) was asked since its last
+  /// reset_coverage(): where the queries fell and how uncertain the answers
+  /// were. Closed-form laws track nothing (tracked = false). Counts add up
+  /// over MPI ranks (merge()).
+  struct QueryCoverage
+  {
+    bool          tracked = false;
+    std::string   source; ///< what the law reads (e.g. the table file)
+    std::string   policy; ///< what a query outside the domain gets
+    std::uint64_t n_queries = 0;
+    std::uint64_t n_inside  = 0; ///< inside the domain in I and eta
+    /// Outside in each direction (a query may be outside in two).
+    std::uint64_t n_below_I = 0, n_above_I = 0;
+    std::uint64_t n_below_eta = 0, n_above_eta = 0;
+    /// Inside, but interpolated from a flagged (not ok) point.
+    std::uint64_t n_flagged = 0;
+    /// Range of the queries (I and eta = fc/(p d) as asked).
+    double min_I   = std::numeric_limits<double>::infinity();
+    double max_I   = -std::numeric_limits<double>::infinity();
+    double min_eta = std::numeric_limits<double>::infinity();
+    double max_eta = -std::numeric_limits<double>::infinity();
+    /// Relative standard error of the stress, se(tau)/tau, over the inside
+    /// queries whose data have a standard error.
+    std::uint64_t n_with_error       = 0;
+    double        sum_relative_error = 0;
+    double        max_relative_error = 0;
+    /// About the law's data themselves (non-monotone rows, ...), "" if none.
+    std::string note;
+
+    double
+    fraction_inside() const;
+    double
+    mean_relative_error() const;
+    /// Adds the counts and widens the ranges (@p o from another rank).
+    void
+    merge(const QueryCoverage &o);
+    /// "" when every query was inside and the note is empty; else
+    /// sentences for the user.
+    std::string
+    message() const;
+    /// Two readable lines (queries, inside fraction, ranges, errors).
+    std::string
+    to_text() const;
+    /// One JSON object with every field above.
+    std::string
+    to_json() const;
+  };
+
   /// Abstract rheology. Implementations give tau(I, p) and dtau/dI; the
   /// shear-rate form and the regularized viscosity are derived here once.
   class Rheology
@@ -113,6 +163,29 @@ namespace cohflow::coupling
     {
       return grain;
     }
+
+    /// Queries since the last reset (tracked = false for closed forms).
+    virtual QueryCoverage
+    coverage() const
+    {
+      return {};
+    }
+
+    /// Forgets the queries so far.
+    virtual void
+    reset_coverage() const
+    {}
+
+    /// Diagnostics (check_flow_curve(), the reference profiles of
+    /// rheology_analytic.h) do not count as queries: they pause the count
+    /// with an UncountedQueries guard, so that coverage() describes what a
+    /// solver asked. Nested pauses add up.
+    virtual void
+    pause_counting() const
+    {}
+    virtual void
+    resume_counting() const
+    {}
 
     /// I = gammadot d sqrt(rho_s/p).
     double
@@ -160,6 +233,27 @@ namespace cohflow::coupling
 
   protected:
     GrainProperties grain;
+  };
+
+  /// Pauses the query count of a law for its lifetime.
+  class UncountedQueries
+  {
+  public:
+    explicit UncountedQueries(const Rheology &law)
+      : law(law)
+    {
+      law.pause_counting();
+    }
+    ~UncountedQueries()
+    {
+      law.resume_counting();
+    }
+    UncountedQueries(const UncountedQueries &) = delete;
+    UncountedQueries &
+    operator=(const UncountedQueries &) = delete;
+
+  private:
+    const Rheology &law;
   };
 
   /// mu(I) of eq. 6 and its derivative.

@@ -5,6 +5,7 @@
 
 #include <coupling/rheology.h>
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -13,11 +14,34 @@
 
 namespace cohflow::coupling
 {
+  /// What a tabulated law answers outside its table (rheology_tabulated.h).
+  enum class OutOfRangePolicy
+  {
+    error,      ///< throw TableRangeError naming the table and the query
+    clamp,      ///< the value at the nearest covered (I, eta)
+    closed_form ///< the table's own fitted closed-form law
+  };
+
+  /// "error" | "clamp" | "closed form".
+  std::string
+  to_string(OutOfRangePolicy policy);
+  /// Inverse of to_string(); throws std::invalid_argument.
+  OutOfRangePolicy
+  out_of_range_policy_from_name(const std::string &name);
+
+  /// The "DEM table" law: which table, and what it answers outside it.
+  struct TableLawSettings
+  {
+    std::filesystem::path file;
+    OutOfRangePolicy      out_of_range = OutOfRangePolicy::clamp;
+  };
+
   /// Everything a factory may use; each law reads the fields it needs.
   struct RheologyParameters
   {
     GrainProperties      grains;
     RheologyCoefficients coefficients;
+    TableLawSettings     table;
   };
 
   using RheologyFactory =
@@ -43,7 +67,7 @@ namespace cohflow::coupling
                   const RheologyParameters &parameters);
 
   /// Registered names, in registration order; the built-in laws are
-  /// "mu(I)", "constant cohesion" and "cohesive mu(I)".
+  /// "mu(I)", "constant cohesion", "cohesive mu(I)" and "DEM table".
   std::vector<std::string>
   rheology_names();
 
