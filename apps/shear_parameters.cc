@@ -158,6 +158,17 @@ namespace cohflow::apps
                       str(d.alternate_sweep_directions),
                       Patterns::Bool(),
                       "Symmetric Gauss-Seidel (forward, backward, ...).");
+    prm.declare_entry("Relaxation",
+                      str(d.relaxation),
+                      Patterns::Double(0.1, 1.9),
+                      "NLGS over-relaxation of each local update, projected "
+                      "back on the Coulomb cone; 1 is plain NLGS.");
+    prm.declare_entry("Sweep order",
+                      "by height",
+                      Patterns::Selection("by height|by index"),
+                      "Order of the contacts in a sweep: by the height of "
+                      "the pair (the wall's load crosses the cell in one "
+                      "sweep) or the Verlet list's (i, j) order.");
     prm.declare_entry("Neighbour margin",
                       str(d.neighbour_margin),
                       positive,
@@ -214,6 +225,10 @@ namespace cohflow::apps
     cell.max_sweeps = prm.get_integer("Max sweeps");
     cell.alternate_sweep_directions =
       prm.get_bool("Alternate sweep directions");
+    cell.relaxation             = prm.get_double("Relaxation");
+    cell.sweep_order            = prm.get("Sweep order") == "by index" ?
+                                    dem::SweepOrder::by_index :
+                                    dem::SweepOrder::by_height;
     cell.neighbour_margin       = prm.get_double("Neighbour margin");
     cell.contact_alert          = prm.get_double("Contact alert");
     cell.adhesion_gap_tolerance = prm.get_double("Adhesion gap tolerance");

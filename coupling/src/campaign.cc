@@ -6,6 +6,7 @@
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -30,13 +31,24 @@ namespace cohflow::coupling
       return std::chrono::duration<double>(Clock::now() - start).count();
     }
 
+    /// CPU time of the calling thread: a cell's cost on one core, whatever
+    /// else the machine runs.
+    double
+    thread_cpu_seconds()
+    {
+      timespec t{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+      return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+    }
+
     /// Runs a cell; never throws. The campaign, not the runner, owns the
     /// key, targets, seed and wall time of the record.
     RunRecord
     run_safely(const CellRunner &runner, const CellTask &task)
     {
-      const auto start = Clock::now();
-      RunRecord  record;
+      const auto   start     = Clock::now();
+      const double cpu_start = thread_cpu_seconds();
+      RunRecord    record;
       try
         {
           record = runner(task);
@@ -58,6 +70,7 @@ namespace cohflow::coupling
       record.target_adhesion_index  = task.adhesion_index;
       record.seed                   = task.seed;
       record.wall_seconds           = seconds_since(start);
+      record.cpu_seconds            = thread_cpu_seconds() - cpu_start;
       return record;
     }
 
@@ -204,6 +217,7 @@ namespace cohflow::coupling
       dem::binary::write(out, int(r.status));
       dem::binary::write(out, r.reason);
       dem::binary::write(out, r.wall_seconds);
+      dem::binary::write(out, r.cpu_seconds);
       dem::binary::write(out, std::uint64_t(r.steady_records));
       dem::binary::write(out, std::uint64_t(r.values.size()));
       for (const auto &[name, e] : r.values)
@@ -231,6 +245,7 @@ namespace cohflow::coupling
       r.status = status_from_int(status);
       dem::binary::read(in, r.reason);
       dem::binary::read(in, r.wall_seconds);
+      dem::binary::read(in, r.cpu_seconds);
       std::uint64_t n = 0;
       dem::binary::read(in, n);
       r.steady_records = n;
@@ -421,9 +436,14 @@ namespace cohflow::coupling
   std::vector<CellTask>
   pending_cells(const RheologyTable &t)
   {
+    // One adhesion index after the other, each from the largest I down:
+    // a campaign stopped part-way holds complete high-I stretches of the
+    // first flow curves (eta = 0 first, which the mu(I) fit needs), and
+    // the cheap fast cells come before the slow quasi-static ones.
     std::vector<CellTask> tasks;
-    for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
-      for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+    const std::size_t     n_i = t.inertial_numbers().size();
+    for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+      for (std::size_t i = n_i; i-- > 0;)
         for (std::size_t r = 0; r < t.n_replicas(); ++r)
           {
             const CellKey key{i, j, r};

@@ -305,6 +305,7 @@ namespace cohflow::coupling
       g.set_attribute("status_name", to_string(r.status));
       g.set_attribute("reason", r.reason);
       g.set_attribute("wall_seconds", r.wall_seconds);
+      g.set_attribute("cpu_seconds", r.cpu_seconds);
       g.set_attribute("steady_records",
                       static_cast<long long>(r.steady_records));
       for (const auto &[name, e] : r.values)
@@ -324,6 +325,9 @@ namespace cohflow::coupling
       r.status         = status_from_int(int(g.int_attribute("status")));
       r.reason         = g.string_attribute("reason");
       r.wall_seconds   = g.double_attribute("wall_seconds");
+      r.cpu_seconds    = g.has_attribute("cpu_seconds") ? // since version 2
+                        g.double_attribute("cpu_seconds") :
+                           0.0;
       r.steady_records = std::size_t(g.int_attribute("steady_records"));
       for (const auto &name : measured_quantities())
         if (g.has(name))
@@ -561,16 +565,18 @@ namespace cohflow::coupling
     for (double x : t.adhesion_indices())
       out << " " << number(x);
     std::map<CellStatus, std::size_t> count;
-    double                            seconds = 0;
+    double                            seconds = 0, cpu = 0;
     for (const auto &r : t.runs())
       {
         ++count[r.status];
         seconds += r.wall_seconds;
+        cpu += r.cpu_seconds;
       }
     out << "\n  runs:";
     for (const auto &[s, n] : count)
       out << " " << n << " " << to_string(s) << ";";
-    out << " total wall time " << number(seconds) << " s\n"
+    out << " total wall time " << number(seconds) << " s, CPU " << number(cpu)
+        << " s\n"
         << "  code " << p.code_version << " (git " << p.git_revision
         << "), base seed " << p.base_seed << "\n  created " << p.created
         << (p.modified.empty() ? "" : ", last written " + p.modified) << "\n";

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -65,6 +66,7 @@ namespace cohflow::dem
     f(j);
     f(r_n);
     f(r_t);
+    f(order);
   }
 
   template <typename F>
@@ -405,10 +407,27 @@ namespace cohflow::dem
         next.r_n.push_back(kept ? pair_.r_n[old] : 0.0);
         next.r_t.push_back(kept ? pair_.r_t[old] : 0.0);
       }
-    pair_        = std::move(next);
+    pair_ = std::move(next);
+    order_pairs();
     disk_.ref_x  = disk_.x;
     disk_.ref_y  = disk_.y;
     pairs_valid_ = true;
+  }
+
+  void
+  ContactDynamics::order_pairs()
+  {
+    auto &order = pair_.order;
+    order.resize(pair_.i.size());
+    std::iota(order.begin(), order.end(), 0u);
+    if (settings_.sweep_order == SweepOrder::by_index)
+      return;
+    std::vector<double> height(order.size());
+    for (std::size_t p = 0; p < order.size(); ++p)
+      height[p] = disk_.y[pair_.i[p]] + disk_.y[pair_.j[p]];
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) {
+      return height[a] < height[b];
+    });
   }
 
   template <bool gravity>
@@ -497,7 +516,7 @@ namespace cohflow::dem
     contact_.for_each([](auto &v) { v.clear(); });
     const double h        = settings_.time_step;
     const double fc_scale = 2 * pi * chi_ * h;
-    for (std::size_t p = 0; p < pair_.i.size(); ++p)
+    for (const std::uint32_t p : pair_.order)
       {
         const auto   i = pair_.i[p], j = pair_.j[p];
         const double dx =
@@ -851,7 +870,7 @@ namespace cohflow::dem
   ContactDynamics::save_state(std::ostream &out) const
   {
     auto &self = const_cast<ContactDynamics &>(*this);
-    binary::write_tag(out, "cohflow::dem::ContactDynamics v2");
+    binary::write_tag(out, "cohflow::dem::ContactDynamics v3");
     binary::write_struct(out, settings_);
     binary::write(out, adhesion_on_);
     binary::write(out, chi_);
@@ -874,7 +893,7 @@ namespace cohflow::dem
   void
   ContactDynamics::load_state(std::istream &in)
   {
-    binary::expect_tag(in, "cohflow::dem::ContactDynamics v2");
+    binary::expect_tag(in, "cohflow::dem::ContactDynamics v3");
     binary::read_struct(in, settings_);
     binary::read(in, adhesion_on_);
     binary::read(in, chi_);

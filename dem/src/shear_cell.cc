@@ -140,6 +140,7 @@ namespace cohflow::dem
       s.max_sweeps           = p.max_sweeps;
       s.alternate_directions = p.alternate_sweep_directions;
       s.relaxation           = p.relaxation;
+      s.sweep_order          = p.sweep_order;
       s.neighbour_margin     = p.neighbour_margin;
       s.contact_alert        = p.contact_alert;
       s.periodic_width       = width;

@@ -30,6 +30,7 @@ namespace
     x.seed                   = 100 + 7 * i + j + r;
     x.status                 = status;
     x.wall_seconds           = 1.5;
+    x.cpu_seconds            = 1.25;
     if (status == CellStatus::failed)
       {
         x.reason = "NLGS diverged";
@@ -125,6 +126,7 @@ TEST(RheologyTable, WriteReadRoundTrip)
     {
       EXPECT_TRUE(back.runs()[k].same_result(t.runs()[k]));
       EXPECT_EQ(back.runs()[k].wall_seconds, t.runs()[k].wall_seconds);
+      EXPECT_EQ(back.runs()[k].cpu_seconds, t.runs()[k].cpu_seconds);
     }
   EXPECT_EQ(back.runs()[5].reason, "NLGS diverged");
   EXPECT_EQ(back.provenance.campaign_parameters,

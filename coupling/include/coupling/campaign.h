@@ -39,8 +39,8 @@ namespace cohflow::coupling
   std::uint64_t
   cell_seed(const RheologyTable &table, const CellKey &key);
 
-  /// The cells of @p table's grid that are not in it yet, in (I, eta,
-  /// replica) order.
+  /// The cells of @p table's grid that are not in it yet: eta ascending,
+  /// then I descending, then replica (the order they are handed out in).
   std::vector<CellTask>
   pending_cells(const RheologyTable &table);
 

@@ -93,6 +93,7 @@ namespace cohflow::coupling
     CellStatus    status                 = CellStatus::failed;
     std::string   reason; ///< why not ok (empty when ok)
     double        wall_seconds   = 0;
+    double        cpu_seconds    = 0; ///< of the thread that ran it
     std::size_t   steady_records = 0;
     /// measured_quantities() that were obtained (none for a failed run).
     std::map<std::string, Estimate> values;
@@ -103,7 +104,8 @@ namespace cohflow::coupling
       return !values.empty();
     }
 
-    /// Equal results (wall time, which no two runs share, is ignored).
+    /// Equal results (wall and CPU times, which no two runs share, are
+    /// ignored).
     bool
     same_result(const RunRecord &o) const;
   };
@@ -241,7 +243,7 @@ namespace cohflow::coupling
 
   /// Format tag of the file ("format" root attribute) and its version.
   inline constexpr const char *table_format         = "cohflow rheology table";
-  inline constexpr long long   table_format_version = 1;
+  inline constexpr long long   table_format_version = 2;
 
   /// Writes @p table to @p path atomically (temporary file, then rename);
   /// sets provenance.modified to now.

@@ -34,6 +34,12 @@ namespace cohflow::dem
     rotation = 2
   };
 
+  enum class SweepOrder : unsigned int
+  {
+    by_index  = 0,
+    by_height = 1
+  };
+
   struct SolverSettings
   {
     double time_step = 1e-3;
@@ -47,6 +53,11 @@ namespace cohflow::dem
     unsigned int max_sweeps        = 2000;
     /// Alternate forward and backward sweeps (symmetric Gauss–Seidel).
     bool alternate_directions = false;
+    /// Order of the contacts in a sweep. by_height sweeps them by the height
+    /// of the pair's midpoint (fixed at each Verlet rebuild): the load of a
+    /// wall then travels through the whole column in one sweep instead of
+    /// one random hop per sweep. by_index is the Verlet list's (i, j) order.
+    SweepOrder sweep_order = SweepOrder::by_height;
     /// Over-relaxation of each local update, projected back onto the
     /// Coulomb cone; 1 is plain NLGS.
     double relaxation = 1.0;
@@ -339,6 +350,8 @@ namespace cohflow::dem
     {
       std::vector<std::uint32_t> i, j;
       std::vector<double>        r_n, r_t;
+      /// The pairs in sweep order (SolverSettings::sweep_order).
+      std::vector<std::uint32_t> order;
 
       template <typename F>
       void
@@ -382,6 +395,8 @@ namespace cohflow::dem
     neighbour_list_is_stale() const;
     void
     rebuild_neighbour_list();
+    void
+    order_pairs();
     template <bool gravity>
     void
     compute_free_velocity();

@@ -57,9 +57,10 @@ namespace cohflow::dem
     bool         alternate_sweep_directions = false;
     /// NLGS over-relaxation in (0, 2), projected on the cone; 1 is plain
     /// NLGS (docs/performance.md: 1.4 halves the sweeps per step).
-    double relaxation       = 1.0;
-    double neighbour_margin = 0.1;
-    double contact_alert    = 0.02;
+    double     relaxation       = 1.0;
+    SweepOrder sweep_order      = SweepOrder::by_height;
+    double     neighbour_margin = 0.1;
+    double     contact_alert    = 0.02;
     /// A pair is "in contact" for adhesion when its mid-step gap is below
     /// this; separated pairs feel nothing.
     double adhesion_gap_tolerance = 1e-4;
