@@ -1,5 +1,7 @@
 #include "flow_parameters.h"
 
+#include <coupling/rheology_tabulated.h>
+
 #include <cmath>
 #include <sstream>
 
@@ -145,6 +147,22 @@ namespace cohflow::apps
                       Patterns::Double(0.5, 1),
                       "Ic is clamped to this value (< 1): eq. 8 diverges at "
                       "Ic = 1. Clamped points are counted in the summary.");
+    prm.declare_entry("Table file",
+                      "",
+                      Patterns::Anything(),
+                      "Model = DEM table: the cohflow rheology table (HDF5, "
+                      "docs/rheology_table.md), relative to the working "
+                      "directory.");
+    prm.declare_entry(
+      "Out of range",
+      coupling::to_string(coupling::TableLawSettings().out_of_range),
+      Patterns::Selection("error|clamp|closed form"),
+      "Model = DEM table, a query outside the table's I or eta range: "
+      "error (stop, naming the query), clamp (the value at the nearest "
+      "covered point, dtau/dI = 0 beyond the I range), closed form (the "
+      "table's fitted cohesive mu(I) law). Every such query is counted in "
+      "the summary. The I = 0 yield stress and a free surface (eta -> "
+      "infinity) are always outside: error suits checks, not flows.");
     prm.leave_subsection();
   }
 
@@ -162,6 +180,9 @@ namespace cohflow::apps
     coefficients.alpha    = prm.get_double("alpha");
     coefficients.max_cohesive_inertial_number =
       prm.get_double("Max cohesive inertial number");
+    table.file = prm.get("Table file");
+    table.out_of_range =
+      coupling::out_of_range_policy_from_name(prm.get("Out of range"));
     prm.leave_subsection();
     if (coefficients.mu2 <= coefficients.mu1)
       throw ParameterError({"Rheology"},
@@ -313,14 +334,32 @@ namespace cohflow::apps
     discretization.parse_parameters(prm);
     nonlinear.parse_parameters(prm);
 
+    // A table is read now, so that a missing or foreign one is refused
+    // before any work; its fitted mu(I), if any, sets the flowing range.
+    coupling::RheologyCoefficients c            = rheology.coefficients;
+    bool                           check_angles = true;
+    if (rheology.model == "DEM table")
+      try
+        {
+          const auto law =
+            coupling::create_rheology(rheology.model, rheology_parameters());
+          const auto &t =
+            dynamic_cast<const coupling::TabulatedRheology &>(*law);
+          check_angles = t.has_fitted_law();
+          c            = t.coefficients();
+        }
+      catch (const coupling::TableError &e)
+        {
+          throw ParameterError({"Rheology"}, "Table file", e.what());
+        }
+
     // A steady flow is asked for: refuse what cannot have one.
     const auto &g = scene.geometry;
-    const auto &c = rheology.coefficients;
     if (g.scene == continuum::Scene::vertical_chute)
       {
         const double mW = g.packing_fraction * grains.grains.density *
                           g.gravity * g.half_width / g.confining_pressure;
-        if (mW >= c.mu2)
+        if (check_angles && mW >= c.mu2)
           throw ParameterError({"Scene"},
                                "Confining pressure",
                                "rho_b g W / P = " + str(mW) +
@@ -328,7 +367,7 @@ namespace cohflow::apps
                                  ": the walls cannot hold the weight, no "
                                  "steady flow");
       }
-    else
+    else if (check_angles)
       {
         const double t = std::tan(g.angle * pi / 180);
         if (t <= c.mu1 || t >= c.mu2)
@@ -351,6 +390,6 @@ namespace cohflow::apps
   coupling::RheologyParameters
   FlowParameters::rheology_parameters() const
   {
-    return {grains.grains, rheology.coefficients};
+    return {grains.grains, rheology.coefficients, rheology.table};
   }
 } // namespace cohflow::apps

@@ -33,11 +33,13 @@ namespace cohflow::apps
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
-  /// subsection Rheology: the law by name (registry) and its coefficients.
+  /// subsection Rheology: the law by name (registry) and its coefficients
+  /// (or, for "DEM table", its table file and out-of-range policy).
   struct RheologyChoice
   {
     std::string                    model = "cohesive mu(I)";
     coupling::RheologyCoefficients coefficients;
+    coupling::TableLawSettings     table;
     static void
     declare_parameters(dealii::ParameterHandler &prm);
     void

@@ -2,12 +2,15 @@
 // `cohflow table plot T.h5 [--output DIR]`: read a rheology table written
 // by `cohflow calibrate`. No parameter file. A missing, foreign or damaged
 // table is refused with exit code 2 and one clear message.
+// `cohflow table closed-form OUT.h5`: a table in the same format holding the
+// paper's closed-form law at grid points (not DEM data; docs/flow.md).
 
 #include <deal.II/base/mpi.h>
 
 #include <coupling/figures.h>
 #include <coupling/output_directory.h>
 #include <coupling/rheology_table.h>
+#include <coupling/rheology_tabulated.h>
 
 #include <CLI/CLI.hpp>
 
@@ -27,6 +30,10 @@ namespace cohflow::apps
       std::filesystem::path csv;
       std::filesystem::path output;
       bool                  force = false;
+      // closed-form: the grid and the stated relative standard error
+      double      I_min = 1e-3, I_max = 0.5, eta_max = 20;
+      std::size_t I_points = 17, eta_points = 11;
+      double      relative_error = 0.01;
     };
 
     /// Runs @p action on the table (rank 0 only); user errors -> 2.
@@ -90,6 +97,43 @@ namespace cohflow::apps
       std::cout << "figures in " << out.path().string() << std::endl;
       return 0;
     }
+
+    int
+    closed_form(const TableOptions &o)
+    {
+      if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
+        return 0;
+      if (o.table.empty() || (std::filesystem::exists(o.table) && !o.force))
+        {
+          std::cerr << "cohflow table closed-form: "
+                    << (o.table.empty() ?
+                          "an output file is required" :
+                          "'" + o.table.string() + "' exists; use --force")
+                    << std::endl;
+          return exit_user_error;
+        }
+      if (!(o.I_min > 0 && o.I_max > o.I_min && o.eta_max > 0 &&
+            o.I_points >= 2 && o.eta_points >= 2 && o.relative_error >= 0))
+        {
+          std::cerr << "cohflow table closed-form: need 0 < I-min < I-max, "
+                       "eta-max > 0, two or more points per axis and a "
+                       "relative error >= 0"
+                    << std::endl;
+          return exit_user_error;
+        }
+      coupling::write_table(
+        o.table,
+        coupling::closed_form_table(
+          {},
+          coupling::spaced(o.I_min, o.I_max, o.I_points, true),
+          coupling::spaced(0, o.eta_max, o.eta_points, false),
+          o.relative_error));
+      std::cout << "wrote " << o.table.string()
+                << " (closed-form cohesive mu(I), paper coefficients; not "
+                   "DEM data)"
+                << std::endl;
+      return 0;
+    }
   } // namespace
 
   void
@@ -131,5 +175,21 @@ namespace cohflow::apps
         return plot(o, t);
       });
     });
+
+    auto *cf = table->add_subcommand(
+      "closed-form",
+      "write a table of the paper's closed-form law at grid points (for "
+      "tests and scenes; not DEM data)");
+    cf->add_option("table", o.table, "table to write (.h5)");
+    cf->add_option("--I-min", o.I_min, "smallest I (log-spaced axis)");
+    cf->add_option("--I-max", o.I_max, "largest I");
+    cf->add_option("--I-points", o.I_points, "points on the I axis");
+    cf->add_option("--eta-max", o.eta_max, "largest eta (linear from 0)");
+    cf->add_option("--eta-points", o.eta_points, "points on the eta axis");
+    cf->add_option("--relative-error",
+                   o.relative_error,
+                   "stated standard error of q/p and c/p, relative");
+    cf->add_flag("--force", o.force, "overwrite an existing file");
+    cf->callback([&exit_code] { exit_code = closed_form(o); });
   }
 } // namespace cohflow::apps

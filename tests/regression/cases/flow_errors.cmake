@@ -8,3 +8,6 @@ cohflow_regression(flow_unknown_model VERB flow
 cohflow_regression(flow_wide_chute VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_wide_chute.prm
   EXPECT_ERROR "parameter 'Scene/Confining pressure': .*no steady flow")
+cohflow_regression(flow_missing_table VERB flow
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_missing_table.prm
+  EXPECT_ERROR "flow_missing_table.prm:5: parameter 'Rheology/Table file': rheology table 'no/such/table.h5' does not exist")
