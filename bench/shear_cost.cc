@@ -2,7 +2,8 @@
 // per unit strain, sweeps per step and the share of steps that exhaust the
 // sweep budget, at tolerance 1e-4, for I, eta and the NLGS relaxation.
 // Arguments: Np, 1000 I, eta, 10 omega, alternate sweep directions (0/1),
-// drop the bound on the maximum residual (0/1).
+// drop the bound on the maximum residual (0/1), sweep order (0: by index,
+// 1: by height).
 
 #include <benchmark/benchmark.h>
 
@@ -21,7 +22,9 @@ namespace
     run.max_sweeps                 = 2000;
     run.relaxation                 = state.range(3) / 10.0;
     run.alternate_sweep_directions = state.range(4) != 0;
-    auto cell                      = cohflow::bench::sheared_cell(run);
+    run.sweep_order                = static_cast<cohflow::dem::SweepOrder>(
+      static_cast<unsigned int>(state.range(6)));
+    auto cell = cohflow::bench::sheared_cell(run);
     if (state.range(5) != 0)
       cell->engine().settings().max_to_mean_ratio = 1e300;
 
@@ -51,18 +54,21 @@ namespace
 } // namespace
 
 BENCHMARK(BM_ShearCost)
-  ->Args({1000, 100, 0, 10, 0, 0})
-  ->Args({1000, 100, 0, 14, 0, 0})
-  ->Args({1000, 100, 0, 16, 0, 0})
-  ->Args({1000, 100, 0, 10, 1, 0})
-  ->Args({1000, 100, 0, 10, 0, 1})
-  ->Args({1000, 100, 10, 10, 0, 0})
-  ->Args({1000, 100, 10, 14, 0, 0})
-  ->Args({1000, 10, 0, 10, 0, 0})
-  ->Args({1000, 10, 0, 14, 0, 0})
-  ->Args({1000, 10, 10, 10, 0, 0})
-  ->Args({1000, 10, 10, 14, 0, 0})
-  ->Iterations(2)
+  ->Args({1000, 100, 0, 10, 0, 0, 0})
+  ->Args({1000, 100, 0, 10, 0, 0, 1})
+  ->Args({1000, 100, 0, 14, 0, 0, 1})
+  ->Args({1000, 100, 0, 10, 1, 0, 1})
+  ->Args({1000, 100, 10, 10, 0, 0, 0})
+  ->Args({1000, 100, 10, 10, 0, 0, 1})
+  ->Args({1000, 100, 10, 14, 0, 0, 1})
+  ->Args({1000, 10, 0, 10, 0, 0, 0})
+  ->Args({1000, 10, 0, 10, 0, 0, 1})
+  ->Args({1000, 10, 0, 14, 0, 0, 1})
+  ->Args({1000, 10, 10, 10, 0, 0, 0})
+  ->Args({1000, 10, 10, 10, 0, 0, 1})
+  ->Args({1000, 10, 10, 14, 0, 0, 1})
+  ->Args({1000, 10, 10, 8, 0, 0, 1})
+  ->Iterations(5)
   ->Unit(benchmark::kSecond);
 
 BENCHMARK_MAIN();

@@ -415,6 +415,15 @@ namespace cohflow::dem
   }
 
   void
+  ContactDynamics::set_sweep_order(SweepOrder order)
+  {
+    if (order == settings_.sweep_order)
+      return;
+    settings_.sweep_order = order;
+    order_pairs();
+  }
+
+  void
   ContactDynamics::order_pairs()
   {
     auto &order = pair_.order;

@@ -506,6 +506,7 @@ namespace cohflow::dem
     engine_.settings().alternate_directions =
       parameters_.alternate_sweep_directions;
     engine_.settings().relaxation = parameters_.relaxation;
-    prepared_                     = true;
+    engine_.set_sweep_order(parameters_.sweep_order);
+    prepared_ = true;
   }
 } // namespace cohflow::dem

@@ -276,6 +276,10 @@ namespace cohflow::dem
     {
       return settings_;
     }
+    /// Changes the sweep order of the current pairs at once (studies of a
+    /// loaded state); the same order keeps them untouched.
+    void
+    set_sweep_order(SweepOrder order);
     const StepStatistics &
     last_step() const
     {
