@@ -133,6 +133,8 @@ namespace cohflow::apps
     inertial_numbers           = doubles(prm.get("Inertial numbers"));
     const auto n_log           = prm.get_integer("Log-spaced points");
     adhesion_indices           = doubles(prm.get("Adhesion indices"));
+    shear_strains              = doubles(prm.get("Shear strains"));
+    time_steps                 = doubles(prm.get("Time steps"));
     replicas                   = prm.get_integer("Replicas");
     threads                    = prm.get_integer("Number of threads");
     fits.include_not_converged = prm.get_bool("Fit not-converged cells");
