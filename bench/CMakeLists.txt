@@ -2,8 +2,16 @@
 # Run them on an idle machine; record results with the command in
 # docs/performance.md. Benchmarks are never run as tests.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/flow_scaling.cc)
 foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(bench_${name} ${source})
   target_link_libraries(bench_${name} PRIVATE cohflow_coupling benchmark::benchmark)
 endforeach()
+
+# The end-to-end continuum study (design section 9) is a plain program, one
+# timed solve per point, on the deal.II solver (deal.II's MPI/p4est start-up:
+# plain target_link_libraries signature, as deal_ii_setup_target uses).
+add_executable(bench_flow_scaling flow_scaling.cc)
+deal_ii_setup_target(bench_flow_scaling)
+target_link_libraries(bench_flow_scaling cohflow_continuum)

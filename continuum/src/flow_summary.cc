@@ -81,6 +81,18 @@ namespace cohflow::continuum
         << "  \"ic_clamped_points\": " << ic_clamped_points << ",\n"
         << "  \"nonlinear_solve_time\": " << nonlinear_solve_time << ",\n"
         << "  \"linear_solve_time\": " << linear_solve_time << ",\n"
+        << "  \"continuation_stages\": " << continuation_stages << ",\n"
+        << "  \"amg_setups\": " << amg_setups << ",\n"
+        << "  \"truncated_linear_solves\": " << truncated_linear_solves << ",\n"
+        << "  \"final_nonlinear_solve_time\": " << final_nonlinear_solve_time
+        << ",\n"
+        << "  \"one_linear_solve_time\": " << one_linear_solve_time << ",\n"
+        << "  \"final_nonlinear_solve_cpu_time\": "
+        << final_nonlinear_solve_cpu_time << ",\n"
+        << "  \"one_linear_solve_cpu_time\": " << one_linear_solve_cpu_time
+        << ",\n"
+        << "  \"one_linear_solve_iterations\": " << one_linear_solve_iterations
+        << ",\n"
         << "  \"wall_time\": " << wall_time << "\n"
         << "}\n";
     return out.str();
@@ -109,6 +121,14 @@ namespace cohflow::continuum
     out << "  time: nonlinear solve " << nonlinear_solve_time
         << " s (linear solves " << linear_solve_time << " s), wall "
         << wall_time << " s\n";
+    if (one_linear_solve_time > 0)
+      out << "  final mesh: nonlinear solve " << final_nonlinear_solve_time
+          << " s = " << final_nonlinear_solve_time / one_linear_solve_time
+          << " x one linear solve (assembly + AMG + CG, "
+          << one_linear_solve_time << " s; CPU time ratio "
+          << final_nonlinear_solve_cpu_time / one_linear_solve_cpu_time << "); "
+          << continuation_stages << " epsilon stage(s), " << amg_setups
+          << " AMG setup(s)\n";
     if (!diagnosis.empty())
       out << "  note: " << diagnosis << "\n";
     return out.str();

@@ -38,6 +38,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -187,6 +188,13 @@ namespace cohflow::continuum
       const double              epsilon;
     };
 
+    // Process CPU time [s]: on a shared machine the honest cost.
+    double
+    cpu_seconds()
+    {
+      return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
+    }
+
     double
     seconds_since(std::chrono::steady_clock::time_point start)
     {
@@ -233,14 +241,33 @@ namespace cohflow::continuum
     assemble_system(const MPIVector &u, Linearization mode, bool with_matrix);
     double
     residual(const MPIVector &u);
+    TrilinosWrappers::PreconditionAMG::AdditionalData
+    amg_data() const;
     unsigned int
-    solve();
+    solve(double relative_tolerance);
     bool
-    line_search(double r, double &lambda, double &r_trial);
+    line_search(double        r,
+                Linearization next_mode,
+                double       &lambda,
+                double       &r_trial);
     bool
-    nonlinear_solve(unsigned int picard_steps, double tolerance);
+    nonlinear_solve(unsigned int picard_steps,
+                    double       tolerance,
+                    unsigned int max_newton_steps);
+    bool
+    solve_with_continuation(unsigned int picard_steps, double tolerance);
     void
-    refine_mesh();
+    measure_one_linear_solve();
+    /// Kelly-flagged cells, or @p everywhere (grid sequencing); the
+    /// solution is interpolated to the new mesh.
+    void
+    refine_mesh(bool everywhere = false);
+    unsigned int
+    n_coarse_levels() const
+    {
+      return std::min(problem.solver.coarse_mesh_levels,
+                      problem.discretization.global_refinements);
+    }
     void
     process_solution();
     void
@@ -269,10 +296,21 @@ namespace cohflow::continuum
     AffineConstraints<double>                 constraints;
     TrilinosWrappers::SparseMatrix            system_matrix;
     MPIVector                                 solution; ///< ghosted
-    MPIVector    current, newton_update, system_rhs, evaluation_point;
-    double       load_norm          = 1;
-    double       epsilon            = 0;
-    unsigned int safeguarded_points = 0, clamped_points = 0;
+    MPIVector current, newton_update, system_rhs, evaluation_point;
+    /// AMG kept across Newton steps (reuse_preconditioner); reset with the
+    /// mesh. amg_rate: CG iterations per decade on a fresh hierarchy.
+    std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg;
+    double                                             amg_rate  = 0;
+    bool                                               amg_stale = false;
+    double amg_setup_time = 0, cg_step_time = 0; ///< last measured [s]
+    /// system_matrix/system_rhs hold the linearization `system_mode` at
+    /// `solution` (assembled in the same pass as the accepted residual).
+    bool          system_ready       = false;
+    Linearization system_mode        = Linearization::picard;
+    unsigned int  system_safeguarded = 0;
+    double        load_norm          = 1;
+    double        epsilon            = 0;
+    unsigned int  safeguarded_points = 0, clamped_points = 0;
 
     std::string                                 reference_name;
     std::function<double(double)>               reference_velocity;
@@ -383,7 +421,9 @@ namespace cohflow::continuum
                                                              g.depth),
                                                   true);
       }
-    triangulation.refine_global(problem.discretization.global_refinements);
+    // Grid sequencing: the first solve is on a coarser mesh (run()).
+    triangulation.refine_global(problem.discretization.global_refinements -
+                                n_coarse_levels());
   }
 
   void
@@ -418,6 +458,8 @@ namespace cohflow::continuum
     current.reinit(locally_owned, comm);
     newton_update.reinit(locally_owned, comm);
     system_rhs.reinit(locally_owned, comm);
+    amg.reset();
+    system_ready = false;
 
     // ||F||: the residual at u = 0 is minus the load vector.
     MPIVector zero(locally_owned, locally_relevant, comm);
@@ -447,6 +489,8 @@ namespace cohflow::continuum
     std::vector<types::global_dof_index> dofs(dofs_per_cell);
     const double                         safety = problem.solver.tangent_safety;
     const double                         f      = scene.body_force;
+    TimerOutput::Scope                   t(*timer, "assembly");
+    system_ready = false;
 
     if (with_matrix)
       system_matrix = 0;
@@ -515,40 +559,122 @@ namespace cohflow::continuum
     return assemble_system(u, Linearization::picard, false) / load_norm;
   }
 
-  // CG + algebraic multigrid on the (symmetric positive definite) system;
-  // a direct solve if CG stalls on a badly conditioned plug.
-  unsigned int
-  ShearFlow::Implementation::solve()
+  TrilinosWrappers::PreconditionAMG::AdditionalData
+  ShearFlow::Implementation::amg_data() const
   {
-    TimerOutput::Scope                t(*timer, "linear solve");
-    const auto                        start = std::chrono::steady_clock::now();
-    SolverControl                     control(5000,
-                          problem.solver.linear_tolerance *
-                            system_rhs.l2_norm(),
-                          false,
-                          false);
-    TrilinosWrappers::PreconditionAMG amg;
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
     data.elliptic              = true;
     data.higher_order_elements = fe.degree > 1;
     data.smoother_sweeps       = 2;
     data.aggregation_threshold = 0.02;
-    amg.initialize(system_matrix, data);
-    newton_update           = 0;
+    return data;
+  }
+
+  // CG + algebraic multigrid on the (symmetric positive definite) system to
+  // @p relative_tolerance; a direct solve if CG stalls on a badly
+  // conditioned plug. Cost control, measured as it goes (amg_rate: CG
+  // iterations per decade with a fresh hierarchy; setup cost in CG
+  // iterations):
+  // * the hierarchy is reused across Newton steps while the extra CG
+  //   iterations it costs stay below the price of a new setup; a reused one
+  //   that misses its budget is rebuilt and the solve redone;
+  // * inexact Newton: a solve that has not converged within twice the
+  //   fresh rate is truncated if it reduced the linear residual by half
+  //   (enough for a descent direction of ||R||; intermediate Newton
+  //   tangents can be far worse conditioned than the final one).
+  unsigned int
+  ShearFlow::Implementation::solve(const double relative_tolerance)
+  {
+    TimerOutput::Scope t(*timer, "linear solve");
+    const auto         start    = std::chrono::steady_clock::now();
+    const double       rhs_norm = system_rhs.l2_norm();
+    const double       decades = std::max(1.0, -std::log10(relative_tolerance));
+    const bool         inexact = problem.solver.inexact_newton;
+    const auto         build   = [&] {
+      TimerOutput::Scope t(*timer, "AMG setup");
+      const auto         t0 = std::chrono::steady_clock::now();
+      amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
+      amg->initialize(system_matrix, amg_data());
+      amg_stale = false;
+      // Decisions below depend on timings: the same on every rank.
+      amg_setup_time = Utilities::MPI::max(seconds_since(t0), comm);
+      ++summary.amg_setups;
+    };
+    double     last_residual = 0;
+    const auto cg =
+      [&](unsigned int max_steps, unsigned int &steps, bool from_zero) {
+        SolverControl control(max_steps,
+                              relative_tolerance * rhs_norm,
+                              false,
+                              false);
+        if (from_zero)
+          newton_update = 0;
+        const auto t0 = std::chrono::steady_clock::now();
+        bool       ok = true;
+        try
+          {
+            SolverCG<MPIVector> solver(control);
+            solver.solve(system_matrix, newton_update, system_rhs, *amg);
+          }
+        catch (const SolverControl::NoConvergence &)
+          {
+            ok = false;
+          }
+        steps += control.last_step();
+        last_residual = control.last_value();
+        if (control.last_step() > 0)
+          cg_step_time =
+            Utilities::MPI::max(seconds_since(t0), comm) / control.last_step();
+        return ok;
+      };
+    const auto setup_in_steps = [&] {
+      return cg_step_time > 0 ? amg_setup_time / cg_step_time : 0.0;
+    };
+    const auto budget = [&] {
+      return static_cast<unsigned int>(
+        std::ceil(std::max(10.0, 2 * amg_rate * decades)));
+    };
+
+    bool reused = amg && !amg_stale && problem.solver.reuse_preconditioner;
+    if (!reused)
+      build();
     unsigned int iterations = 0;
-    try
+    bool         converged  = false;
+    if (reused)
       {
-        SolverCG<MPIVector> cg(control);
-        cg.solve(system_matrix, newton_update, system_rhs, amg);
-        iterations = control.last_step();
+        converged =
+          cg(static_cast<unsigned int>(budget() + std::ceil(setup_in_steps())),
+             iterations,
+             true);
+        if (converged && iterations > amg_rate * decades + setup_in_steps())
+          amg_stale = true;
+        if (!converged)
+          {
+            build();
+            reused = false;
+          }
       }
-    catch (const SolverControl::NoConvergence &)
+    if (!converged)
+      {
+        const unsigned int before = iterations;
+        converged =
+          cg(inexact && amg_rate > 0 ? budget() : 5000, iterations, true);
+        if (converged)
+          amg_rate = (iterations - before) / decades;
+        else if (inexact && amg_rate > 0 && last_residual <= 0.5 * rhs_norm)
+          {
+            converged = true;
+            ++summary.truncated_linear_solves;
+          }
+        else
+          converged = cg(5000, iterations, false);
+      }
+    if (!converged)
       {
         SolverControl                  direct_control;
         TrilinosWrappers::SolverDirect direct(direct_control);
         newton_update = 0;
         direct.solve(system_matrix, newton_update, system_rhs);
-        iterations = control.last_step();
         summary.diagnosis += "CG stalled once; a direct solve was used. ";
       }
     constraints.distribute(newton_update);
@@ -559,22 +685,33 @@ namespace cohflow::continuum
   }
 
   // Backtracking on ||R||: u + lambda du with lambda = 1, 1/2, ... until
-  // the residual decreases (Armijo-like, c = 1e-4). The trial state is left
-  // in evaluation_point; returns whether a decrease was found.
+  // the residual decreases (Armijo-like, c = 1e-4). The full step is tried
+  // first and assembled together with the next step's matrix (one pass
+  // over the cells, one rheology evaluation per quadrature point): accepted
+  // full steps are the rule, so the next step assembles nothing. The trial
+  // state is left in evaluation_point; returns whether a decrease was found.
   bool
-  ShearFlow::Implementation::line_search(double  r,
-                                         double &lambda,
-                                         double &r_trial)
+  ShearFlow::Implementation::line_search(double        r,
+                                         Linearization next_mode,
+                                         double       &lambda,
+                                         double       &r_trial)
   {
     lambda = 1;
     for (unsigned int halvings = 0; halvings < 10; ++halvings)
       {
         current = solution;
         current.add(lambda, newton_update);
-        evaluation_point = current;
-        r_trial          = residual(evaluation_point);
+        evaluation_point       = current;
+        const bool with_matrix = halvings == 0;
+        r_trial =
+          assemble_system(evaluation_point, next_mode, with_matrix) / load_norm;
         if (std::isfinite(r_trial) && r_trial <= (1 - 1e-4 * lambda) * r)
-          return true;
+          {
+            system_ready       = with_matrix;
+            system_mode        = next_mode;
+            system_safeguarded = safeguarded_points;
+            return true;
+          }
         if (halvings < 9)
           lambda *= 0.5;
       }
@@ -582,35 +719,69 @@ namespace cohflow::continuum
   }
 
   // Picard steps, then Newton with a backtracking line search on ||R||.
+  // Inexact Newton: the CG tolerance follows Eisenstat and Walker's choice
+  // 2, eta_k = 0.9 (r_k / r_{k-1})^2 (safeguarded, at most 0.1), so that
+  // the linear solves are only as accurate as the linearization is; it
+  // never asks for more than a tenth of what the nonlinear tolerance needs.
   bool
   ShearFlow::Implementation::nonlinear_solve(unsigned int picard_steps,
-                                             double       tolerance)
+                                             double       tolerance,
+                                             unsigned int max_newton_steps)
   {
     TimerOutput::Scope t(*timer, "nonlinear solve");
-    double             r = residual(solution);
-    const unsigned int max_steps =
-      picard_steps + problem.solver.max_newton_iterations;
-    unsigned int newton = 0;
+    const auto        &settings = problem.solver;
+    const auto         mode_of  = [&](unsigned int k) {
+      return k < picard_steps ? Linearization::picard : Linearization::newton;
+    };
+    // One pass: the residual and the first step's matrix.
+    double r     = assemble_system(solution, mode_of(0), true) / load_norm;
+    system_ready = true;
+    system_mode  = mode_of(0);
+    system_safeguarded           = safeguarded_points;
+    const unsigned int max_steps = picard_steps + max_newton_steps;
+    constexpr double   eta_max = 0.1, gamma = 0.9;
+    double             eta = eta_max, r_previous = r;
+    unsigned int       newton = 0;
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
       {
-        const auto mode =
-          k < picard_steps ? Linearization::picard : Linearization::newton;
+        const auto    mode = mode_of(k);
         NonlinearStep step;
         step.kind    = mode == Linearization::picard ? "picard" : "newton";
         step.epsilon = epsilon;
-        assemble_system(solution, mode, true);
-        step.safeguarded       = safeguarded_points;
-        step.linear_iterations = solve();
+        if (!system_ready || system_mode != mode)
+          {
+            assemble_system(solution, mode, true);
+            system_safeguarded = safeguarded_points;
+          }
+        step.safeguarded = system_safeguarded;
+
+        double forcing = settings.linear_tolerance;
+        if (settings.inexact_newton)
+          {
+            if (mode == Linearization::newton && newton > 0)
+              {
+                const double safeguard = gamma * eta * eta;
+                eta                    = gamma * std::pow(r / r_previous, 2);
+                if (safeguard > 0.1)
+                  eta = std::max(eta, safeguard);
+                eta = std::min(eta, eta_max);
+              }
+            forcing =
+              std::max(settings.linear_tolerance,
+                       std::min(eta_max, std::max(eta, 0.1 * tolerance / r)));
+          }
+        step.linear_iterations = solve(forcing);
 
         double lambda = 1, r_trial = r;
-        if (!line_search(r, lambda, r_trial) && mode == Linearization::newton)
+        if (!line_search(r, mode_of(k + 1), lambda, r_trial) &&
+            mode == Linearization::newton)
           {
             // Not a descent direction (decreasing flow curve, or far from
             // the solution): take a Picard step instead.
             step.kind = "newton->picard";
             assemble_system(solution, Linearization::picard, true);
-            step.linear_iterations += solve();
-            if (!line_search(r, lambda, r_trial))
+            step.linear_iterations += solve(forcing);
+            if (!line_search(r, mode_of(k + 1), lambda, r_trial))
               {
                 // No direction reduces ||R||: round-off level of this
                 // discretization (or a genuinely stuck iteration).
@@ -625,6 +796,7 @@ namespace cohflow::continuum
             return false;
           }
         solution         = evaluation_point;
+        r_previous       = r;
         r                = r_trial;
         step.step_length = lambda;
         step.residual    = r;
@@ -633,7 +805,8 @@ namespace cohflow::continuum
                                          summary.newton_iterations)++;
         newton += mode == Linearization::newton;
         pcout << "    " << step.kind << " eps=" << epsilon << "  |R|/|F|=" << r
-              << "  step=" << lambda << "  CG its=" << step.linear_iterations
+              << "  step=" << lambda << "  CG tol=" << forcing
+              << " its=" << step.linear_iterations
               << (step.safeguarded ?
                     "  safeguarded points=" + std::to_string(step.safeguarded) :
                     "")
@@ -641,20 +814,102 @@ namespace cohflow::continuum
       }
     summary.newton_iterations_last_stage = newton;
     summary.final_residual               = r;
+    ++summary.continuation_stages;
     return r <= tolerance;
   }
 
-  void
-  ShearFlow::Implementation::refine_mesh()
+  // The target epsilon first (from the current solution, after Picard
+  // steps); only if Newton fails there, back to that start and through the
+  // continuation ladder epsilon * factor^k, k = steps ... 0, each stage
+  // starting from the previous one. Returns convergence at the target.
+  bool
+  ShearFlow::Implementation::solve_with_continuation(unsigned int picard_steps,
+                                                     double       tolerance)
   {
-    dealii::Vector<float> indicators(triangulation.n_active_cells());
-    KellyErrorEstimator<dim>::estimate(
-      dof_handler, QGauss<dim - 1>(fe.degree + 1), {}, solution, indicators);
-    parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(
-      triangulation,
-      indicators,
-      problem.discretization.refine_fraction,
-      problem.discretization.coarsen_fraction);
+    const auto  &s      = problem.solver;
+    const double target = s.regularization;
+    MPIVector    start  = solution;
+    if (s.adaptive_continuation || s.continuation_steps == 0)
+      {
+        epsilon = target;
+        // A direct attempt that needs more than 25 steps is better spent on
+        // the ladder.
+        if (nonlinear_solve(picard_steps,
+                            tolerance,
+                            s.continuation_steps == 0 ?
+                              s.max_newton_iterations :
+                              std::min(s.max_newton_iterations, 25u)))
+          return true;
+        if (s.continuation_steps == 0)
+          return false;
+        pcout << "    no convergence at eps=" << target
+              << ": continuation in epsilon from the start state" << std::endl;
+        solution = start;
+      }
+    bool ok = false;
+    for (int k = s.continuation_steps; k >= 0; --k)
+      {
+        epsilon         = target * std::pow(s.continuation_factor, k);
+        const bool last = k == 0;
+        ok = nonlinear_solve(k == int(s.continuation_steps) ? picard_steps : 0,
+                             last ? tolerance : std::max(tolerance, 1e-6),
+                             s.max_newton_iterations);
+      }
+    return ok;
+  }
+
+  // The yardstick for the nonlinear solve (design section 9): one linear
+  // solve of the same size done from scratch, i.e. assemble the Newton
+  // tangent at the solution, build a fresh AMG, CG from zero to
+  // `Linear tolerance`. Nothing of it is kept.
+  void
+  ShearFlow::Implementation::measure_one_linear_solve()
+  {
+    const auto   start = std::chrono::steady_clock::now();
+    const double cpu0  = cpu_seconds();
+    assemble_system(solution, Linearization::newton, true);
+    TrilinosWrappers::PreconditionAMG fresh;
+    fresh.initialize(system_matrix, amg_data());
+    SolverControl control(5000,
+                          problem.solver.linear_tolerance *
+                            system_rhs.l2_norm(),
+                          false,
+                          false);
+    newton_update = 0;
+    try
+      {
+        SolverCG<MPIVector> cg(control);
+        cg.solve(system_matrix, newton_update, system_rhs, fresh);
+      }
+    catch (const SolverControl::NoConvergence &)
+      {}
+    summary.one_linear_solve_time       = seconds_since(start);
+    summary.one_linear_solve_cpu_time   = cpu_seconds() - cpu0;
+    summary.one_linear_solve_iterations = control.last_step();
+    system_ready                        = false;
+  }
+
+  void
+  ShearFlow::Implementation::refine_mesh(const bool everywhere)
+  {
+    if (everywhere)
+      for (const auto &cell : triangulation.active_cell_iterators())
+        if (cell->is_locally_owned())
+          cell->set_refine_flag();
+    if (!everywhere)
+      {
+        dealii::Vector<float> indicators(triangulation.n_active_cells());
+        KellyErrorEstimator<dim>::estimate(dof_handler,
+                                           QGauss<dim - 1>(fe.degree + 1),
+                                           {},
+                                           solution,
+                                           indicators);
+        parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(
+          triangulation,
+          indicators,
+          problem.discretization.refine_fraction,
+          problem.discretization.coarsen_fraction);
+      }
     parallel::distributed::SolutionTransfer<dim, MPIVector> transfer(
       dof_handler);
     triangulation.prepare_coarsening_and_refinement();
@@ -1005,18 +1260,27 @@ namespace cohflow::continuum
 
     const auto &s      = problem.solver;
     const auto  solve0 = std::chrono::steady_clock::now();
-    bool        ok     = true;
-    // Continuation in epsilon: each stage starts from the previous one.
-    for (int k = s.continuation_steps; k >= 0; --k)
+    double      cpu0   = cpu_seconds();
+    // Grid sequencing: Newton from a cold start needs many damped steps
+    // where a plug stiffens (~log(1/epsilon) of them); on a mesh 4^k times
+    // smaller they are cheap, and the interpolated solution is a start from
+    // which the fine mesh needs a few full steps.
+    const double coarse_tolerance = std::max(s.tolerance, 1e-3);
+    summary.converged =
+      solve_with_continuation(s.picard_iterations,
+                              n_coarse_levels() > 0 ? coarse_tolerance :
+                                                      s.tolerance);
+    for (unsigned int level = 1; level <= n_coarse_levels(); ++level)
       {
-        epsilon         = s.regularization * std::pow(s.continuation_factor, k);
-        const bool last = k == 0;
-        ok =
-          nonlinear_solve(k == int(s.continuation_steps) ? s.picard_iterations :
-                                                           0,
-                          last ? s.tolerance : std::max(s.tolerance, 1e-6));
+        refine_mesh(true);
+        pcout << "  finer mesh: " << dof_handler.n_dofs() << " DoFs"
+              << std::endl;
+        summary.converged = solve_with_continuation(
+          0, level == n_coarse_levels() ? s.tolerance : coarse_tolerance);
       }
-    summary.converged = ok;
+    summary.final_nonlinear_solve_time     = seconds_since(solve0);
+    summary.final_nonlinear_solve_cpu_time = cpu_seconds() - cpu0;
+    summary.nonlinear_solve_time           = summary.final_nonlinear_solve_time;
     process_solution();
     if (output.write_files)
       output_results(0);
@@ -1029,14 +1293,19 @@ namespace cohflow::continuum
         refine_mesh();
         pcout << "  cycle " << cycle << ": " << dof_handler.n_dofs() << " DoFs"
               << std::endl;
-        summary.converged = nonlinear_solve(0, s.tolerance);
+        const auto cycle0 = std::chrono::steady_clock::now();
+        cpu0              = cpu_seconds();
+        summary.converged = solve_with_continuation(0, s.tolerance);
+        summary.final_nonlinear_solve_time     = seconds_since(cycle0);
+        summary.final_nonlinear_solve_cpu_time = cpu_seconds() - cpu0;
+        summary.nonlinear_solve_time += summary.final_nonlinear_solve_time;
         process_solution();
         if (output.write_files)
           output_results(cycle);
         summary.cycles.emplace_back(summary.n_dofs, summary.reference_l2_error);
       }
-    summary.nonlinear_solve_time = seconds_since(solve0);
-    summary.ic_clamped_points    = clamped_points;
+    summary.ic_clamped_points = clamped_points;
+    measure_one_linear_solve();
     if (!summary.converged)
       summary.diagnosis +=
         "Newton did not reach |R|/|F| <= " + std::to_string(s.tolerance) +

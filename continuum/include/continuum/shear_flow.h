@@ -71,9 +71,15 @@ namespace cohflow::continuum
   {
     /// epsilon in gammadot_reg = sqrt(gammadot^2 + epsilon^2) [1/s].
     double regularization = 1e-3;
-    /// Solve first with epsilon * factor^k, k = steps ... 0 (continuation).
+    /// Continuation ladder epsilon * factor^k, k = steps ... 0.
     unsigned int continuation_steps  = 2;
     double       continuation_factor = 10;
+    /// Solve at the target epsilon first and climb the continuation ladder
+    /// only if that fails; false: always the whole ladder.
+    bool adaptive_continuation = true;
+    /// Grid sequencing: solve first on the mesh with this many fewer global
+    /// refinements (to 1e-3), then refine everywhere, interpolate, solve.
+    unsigned int coarse_mesh_levels = 2;
     /// p is clamped to this fraction of the largest pressure (p -> 0 at a
     /// free surface would make eta_eff singular).
     double       pressure_floor        = 1e-6;
@@ -81,8 +87,16 @@ namespace cohflow::continuum
     unsigned int max_newton_iterations = 40;
     /// On ||R|| / ||F||. Round-off puts a floor near 1e-16 times the
     /// viscosity contrast (plug tau_y/epsilon against the flowing layer).
-    double tolerance        = 1e-7;
-    double linear_tolerance = 1e-8; ///< relative, per solve
+    double tolerance = 1e-7;
+    /// Relative CG tolerance per solve; with inexact_newton the tightest
+    /// one used (Eisenstat-Walker forcing terms above it).
+    double linear_tolerance = 1e-8;
+    /// Eisenstat-Walker (choice 2) forcing terms: loose CG early, tight
+    /// only where Newton converges quadratically.
+    bool inexact_newton = true;
+    /// Keep the AMG hierarchy across Newton steps; rebuilt when CG needs
+    /// twice the iterations per decade it needed on a fresh hierarchy.
+    bool reuse_preconditioner = true;
     /// The tangent keeps at least this fraction of eta_eff as its smallest
     /// eigenvalue (positive-definite safeguard where the flow curve
     /// decreases). Granular flow curves are flat, d ln tau / d ln I ~ I/I0,
@@ -158,9 +172,23 @@ namespace cohflow::continuum
     double       final_residual    = 0;
     unsigned int ic_clamped_points = 0;
 
+    unsigned int continuation_stages = 0; ///< epsilon stages, all meshes
+    unsigned int amg_setups          = 0;
+    /// Inexact-Newton CG solves stopped at their budget (residual halved).
+    unsigned int truncated_linear_solves = 0;
+
     double nonlinear_solve_time = 0; ///< [s], all stages
     double linear_solve_time    = 0; ///< [s], sum over linear solves
-    double wall_time            = 0;
+    /// Nonlinear solve on the final mesh only [s].
+    double final_nonlinear_solve_time = 0;
+    /// One linear solve of the final size: assemble the tangent at the
+    /// solution, build the AMG, CG to `linear_tolerance` from zero [s].
+    double one_linear_solve_time = 0;
+    /// The same two in process CPU time (a shared machine's honest cost).
+    double       final_nonlinear_solve_cpu_time = 0;
+    double       one_linear_solve_cpu_time      = 0;
+    unsigned int one_linear_solve_iterations    = 0;
+    double       wall_time                      = 0;
 
     std::vector<ProfilePoint>  profile;
     std::vector<NonlinearStep> history;
