@@ -2,12 +2,15 @@
 // `cohflow table plot T.h5 [--output DIR]`: read a rheology table written
 // by `cohflow calibrate`. No parameter file. A missing, foreign or damaged
 // table is refused with exit code 2 and one clear message.
+// `cohflow table fit T.h5 --output F.h5`: (re)fit the closed forms on the
+// points a table has (a campaign still running or stopped part-way).
 // `cohflow table closed-form OUT.h5`: a table in the same format holding the
 // paper's closed-form law at grid points (not DEM data; docs/flow.md).
 
 #include <deal.II/base/mpi.h>
 
 #include <coupling/figures.h>
+#include <coupling/fits.h>
 #include <coupling/output_directory.h>
 #include <coupling/rheology_table.h>
 #include <coupling/rheology_tabulated.h>
@@ -34,6 +37,8 @@ namespace cohflow::apps
       double      I_min = 1e-3, I_max = 0.5, eta_max = 20;
       std::size_t I_points = 17, eta_points = 11;
       double      relative_error = 0.01;
+      // fit
+      coupling::CalibrationOptions fit;
     };
 
     /// Runs @p action on the table (rank 0 only); user errors -> 2.
@@ -99,6 +104,20 @@ namespace cohflow::apps
     }
 
     int
+    fit(const TableOptions &o, coupling::RheologyTable t)
+    {
+      if (o.output.empty())
+        throw coupling::OutputError("fit needs --output FILE.h5");
+      if (std::filesystem::exists(o.output) && !o.force)
+        throw coupling::OutputError("'" + o.output.string() +
+                                    "' exists; use --force to overwrite it");
+      coupling::calibrate(t, o.fit);
+      coupling::write_table(o.output, t);
+      std::cout << coupling::table_info(t);
+      return 0;
+    }
+
+    int
     closed_form(const TableOptions &o)
     {
       if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
@@ -140,9 +159,8 @@ namespace cohflow::apps
   add_table_command(CLI::App &cli, int &exit_code)
   {
     static TableOptions o; // lives as long as the parse
-    auto               *table =
-      cli.add_subcommand("table",
-                         "inspect a rheology table: info, export --csv, plot");
+    auto               *table = cli.add_subcommand(
+      "table", "inspect a rheology table: info, export --csv, plot, fit");
     table->require_subcommand(1);
 
     auto *info = table->add_subcommand("info", "summarize a rheology table");
@@ -173,6 +191,25 @@ namespace cohflow::apps
     fig->callback([&exit_code] {
       exit_code = with_table(o, [](const coupling::RheologyTable &t) {
         return plot(o, t);
+      });
+    });
+
+    auto *ft = table->add_subcommand(
+      "fit",
+      "fit the closed forms on the points the table has (also part-way "
+      "through a campaign) and write the table with its fits");
+    ft->add_option("table", o.table, "rheology table (.h5)");
+    ft->add_option("-o,--output", o.output, "table to write (.h5)");
+    ft->add_flag("--include-not-converged",
+                 o.fit.include_not_converged,
+                 "also fit points flagged not converged");
+    ft->add_option("--maximum-alpha",
+                   o.fit.alpha_max,
+                   "upper end of the alpha scan of the collapse fit");
+    ft->add_flag("--force", o.force, "overwrite an existing file");
+    ft->callback([&exit_code] {
+      exit_code = with_table(o, [](const coupling::RheologyTable &t) {
+        return fit(o, t);
       });
     });
 

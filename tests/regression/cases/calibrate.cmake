@@ -33,3 +33,14 @@ add_test(NAME regression.calibrate_table_refusal
           -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_table_refusal.cmake)
 set_tests_properties(regression.calibrate_table_refusal PROPERTIES
   LABELS regression TIMEOUT 60)
+
+# `cohflow table fit` on the closed-form table (the paper's law at grid
+# points, no noise): the mu(I) fit must return the paper's coefficients to
+# the printed digits.
+add_test(NAME regression.table_fit_closed_form
+  COMMAND $<TARGET_FILE:cohflow> table fit
+          ${PROJECT_SOURCE_DIR}/data/rheology/closed_form_paper.h5
+          --output ${CMAKE_CURRENT_BINARY_DIR}/table_fit_closed_form.h5 --force)
+set_tests_properties(regression.table_fit_closed_form PROPERTIES
+  LABELS regression TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "mu1 = 0.29 [+]- [^\n]*\n *mu2 = 0.8 [+]- [^\n]*\n *I0 = 0.19 [+]-")
