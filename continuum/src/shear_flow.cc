@@ -627,10 +627,11 @@ namespace cohflow::continuum
             Utilities::MPI::max(seconds_since(t0), comm) / control.last_step();
         return ok;
       };
-    const auto setup_in_steps = [&] {
-      return cg_step_time > 0 ? amg_setup_time / cg_step_time : 0.0;
-    };
-    const auto budget = [&] {
+    // A new hierarchy costs about as much as this many CG steps (measured:
+    // 20-60 on 2D Q2 meshes of 1e3-1e5 DoFs); a constant, not a timing, so
+    // that runs are reproducible and all ranks decide alike.
+    const auto setup_in_steps = [] { return 20.0; };
+    const auto budget         = [&] {
       return static_cast<unsigned int>(
         std::ceil(std::max(10.0, 2 * amg_rate * decades)));
     };
