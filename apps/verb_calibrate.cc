@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -161,6 +162,26 @@ namespace cohflow::apps
         return std::cout;
       }
 
+      /// "4" or "4 to 20" (per-I strains).
+      std::string
+      strain_range() const
+      {
+        const auto &c  = parameters.campaign;
+        auto        lo = parameters.shear.cell.shear_strain, hi = lo;
+        if (!c.shear_strains.empty())
+          {
+            lo =
+              *std::min_element(c.shear_strains.begin(), c.shear_strains.end());
+            hi =
+              *std::max_element(c.shear_strains.begin(), c.shear_strains.end());
+          }
+        std::ostringstream out;
+        out << lo;
+        if (hi != lo)
+          out << " to " << hi;
+        return out.str();
+      }
+
       coupling::CampaignReport
       run_cells()
       {
@@ -172,8 +193,8 @@ namespace cohflow::apps
                 << parameters.campaign.adhesion_indices.size() << " eta x "
                 << parameters.campaign.replicas
                 << " replicas), Np = " << parameters.shear.cell.n_particles
-                << ", strain " << parameters.shear.cell.shear_strain << "; "
-                << threads << " thread(s)"
+                << ", strain " << strain_range() << "; " << threads
+                << " thread(s)"
                 << (n_ranks > 1 ? " on rank 0 + " +
                                     std::to_string(n_ranks - 1) + " rank(s)" :
                                   "")
