@@ -591,6 +591,13 @@ namespace cohflow::coupling
           out << "    reduced chi^2 = " << number(f.reduced_chi_squared)
               << " over " << f.n_points << " points\n";
       }
+    out << "  cost per cell (wall s, CPU s of its thread):\n";
+    for (const auto &r : t.runs())
+      out << "    " << run_name(r.key)
+          << " (I = " << number(r.target_inertial_number)
+          << ", eta = " << number(r.target_adhesion_index)
+          << "): " << number(r.wall_seconds) << ", " << number(r.cpu_seconds)
+          << "\n";
     for (const auto &r : t.runs())
       if (r.status != CellStatus::ok)
         out << "  " << run_name(r.key)

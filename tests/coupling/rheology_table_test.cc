@@ -251,4 +251,8 @@ TEST(RheologyTable, InfoNamesFitsAndProblemCells)
     << info;
   EXPECT_NE(info.find("mu1 = 0.29 +- 0.01"), std::string::npos) << info;
   EXPECT_NE(info.find("failed: NLGS diverged"), std::string::npos) << info;
+  // The cost of every run (sample runs: 1.5 s wall, 1.25 s CPU).
+  EXPECT_NE(info.find("cell_i000_eta000_r000 (I = 0.01, eta = 0): 1.5, 1.25"),
+            std::string::npos)
+    << info;
 }
