@@ -18,8 +18,10 @@
 //         reuse, grid sequencing) and levelsN (N coarse meshes)
 // FILE    rows are appended to it (whitespace-separated, '#' header).
 //
-// Rows go to stdout too. Run it nice'd on a quiet machine; the result table
-// and plot in docs/performance.md were made with scripts/flow_scaling.
+// Rows go to stdout too. Run it nice'd on a quiet machine. The rows of the
+// table in docs/performance.md were run one case and refinement at a time
+// with this program (the shipped scenes with `cohflow flow`); the sweep of
+// scripts/flow_scaling to ~1e6 DoFs and its plot have not been run yet.
 
 #include <deal.II/base/mpi.h>
 

@@ -188,6 +188,16 @@ namespace cohflow::continuum
       const double              epsilon;
     };
 
+    // A residual or tolerance for a diagnosis (std::to_string prints 1e-7
+    // as 0.000000).
+    std::string
+    format_number(const double x)
+    {
+      std::ostringstream o;
+      o << std::setprecision(3) << x;
+      return o.str();
+    }
+
     // Process CPU time [s]: on a shared machine the honest cost.
     double
     cpu_seconds()
@@ -309,8 +319,11 @@ namespace cohflow::continuum
     Linearization system_mode        = Linearization::picard;
     unsigned int  system_safeguarded = 0;
     double        load_norm          = 1;
-    double        epsilon            = 0;
-    unsigned int  safeguarded_points = 0, clamped_points = 0;
+    /// The last nonlinear_solve stopped because neither a Newton nor a
+    /// Picard direction reduced ||R|| (rather than at its step budget).
+    bool         stagnated          = false;
+    double       epsilon            = 0;
+    unsigned int safeguarded_points = 0, clamped_points = 0;
 
     std::string                                 reference_name;
     std::function<double(double)>               reference_velocity;
@@ -743,6 +756,7 @@ namespace cohflow::continuum
     constexpr double   eta_max = 0.1, gamma = 0.9;
     double             eta = eta_max, r_previous = r;
     unsigned int       newton = 0;
+    stagnated                 = false;
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
       {
         const auto    mode = mode_of(k);
@@ -787,6 +801,7 @@ namespace cohflow::continuum
                 // No direction reduces ||R||: round-off level of this
                 // discretization (or a genuinely stuck iteration).
                 pcout << "    stagnated at |R|/|F| = " << r << std::endl;
+                stagnated = true;
                 break;
               }
           }
@@ -820,9 +835,19 @@ namespace cohflow::continuum
   }
 
   // The target epsilon first (from the current solution, after Picard
-  // steps); only if Newton fails there, back to that start and through the
-  // continuation ladder epsilon * factor^k, k = steps ... 0, each stage
-  // starting from the previous one. Returns convergence at the target.
+  // steps); only if Newton fails there, back to that start (the last
+  // converged state: the previous cycle's or the coarser mesh's solution,
+  // interpolated) and through the continuation ladder epsilon * factor^k,
+  // k = steps ... 0, each stage starting from the previous one. Returns
+  // convergence at the target.
+  //
+  // The direct attempt gets the full `Max Newton iterations`, as the solver
+  // before adaptive continuation had on every adaptive cycle: Kelly cycles
+  // of the mu(I) channel need ~35 steps at the target epsilon (a slow phase
+  // with safeguarded points at the free-surface corners, where p is at the
+  // floor, I ~ 1e3 and mu(I) is flat), and from the same start the ladder
+  // needs ~130 (measured, docs/performance.md). A cap of 25 turned them into
+  // ladder runs.
   bool
   ShearFlow::Implementation::solve_with_continuation(unsigned int picard_steps,
                                                      double       tolerance)
@@ -833,16 +858,31 @@ namespace cohflow::continuum
     if (s.adaptive_continuation || s.continuation_steps == 0)
       {
         epsilon = target;
-        // A direct attempt that needs more than 25 steps is better spent on
-        // the ladder.
-        if (nonlinear_solve(picard_steps,
-                            tolerance,
-                            s.continuation_steps == 0 ?
-                              s.max_newton_iterations :
-                              std::min(s.max_newton_iterations, 25u)))
+        if (nonlinear_solve(picard_steps, tolerance, s.max_newton_iterations))
           return true;
         if (s.continuation_steps == 0)
           return false;
+        // Stagnation below the ladder's intermediate tolerance: the iterate
+        // is closer to the target solution than any ladder stage would hand
+        // on, and no direction reduces ||R|| any more. Measured on the
+        // cohesive periodic strip at 263 425 DoFs: a floor at |R|/|F| ~
+        // 1.4e-7, the same with CG to 1e-8 every step and at the end of the
+        // ladder (round-off in the plug's stiff system, growing with the
+        // DoFs, is the likely cause). Keep the state, report
+        // non-convergence.
+        if (stagnated && summary.final_residual <= std::max(tolerance, 1e-6))
+          {
+            pcout << "    stagnated at eps=" << target
+                  << " below the ladder's tolerance: no continuation"
+                  << std::endl;
+            summary.diagnosis +=
+              "Newton stagnated at |R|/|F| = " +
+              format_number(summary.final_residual) +
+              " below the continuation's stage tolerance, where no Newton or "
+              "Picard direction reduces it (a floor of this discretization, "
+              "not a divergence). ";
+            return false;
+          }
         pcout << "    no convergence at eps=" << target
               << ": continuation in epsilon from the start state" << std::endl;
         solution = start;
@@ -1309,8 +1349,8 @@ namespace cohflow::continuum
     measure_one_linear_solve();
     if (!summary.converged)
       summary.diagnosis +=
-        "Newton did not reach |R|/|F| <= " + std::to_string(s.tolerance) +
-        " (reached " + std::to_string(summary.final_residual) + "). ";
+        "Newton did not reach |R|/|F| <= " + format_number(s.tolerance) +
+        " (reached " + format_number(summary.final_residual) + "). ";
     if (!summary.flowing)
       summary.diagnosis += "no flow: the stress is below the yield stress "
                            "through the whole layer (plug thicker than the "
