@@ -17,6 +17,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -40,6 +41,14 @@ namespace cohflow::apps
     seconds_since(Clock::time_point start)
     {
       return std::chrono::duration<double>(Clock::now() - start).count();
+    }
+
+    /// CPU seconds of this (single-threaded) process: the one-core cost,
+    /// whatever else the machine runs.
+    double
+    cpu_seconds()
+    {
+      return double(std::clock()) / CLOCKS_PER_SEC;
     }
 
 
@@ -85,11 +94,13 @@ namespace cohflow::apps
       coupling::ShearRecorder          recorder;
       coupling::ForceNetworkAverage    network;
       std::vector<double>              snapshot_times;
-      double                           next_checkpoint      = 0;
-      Clock::time_point                started              = Clock::now();
-      Clock::time_point                last_progress        = Clock::now();
-      double                           session_start_strain = 0;
-      double                           preparation_seconds  = 0;
+      double                           next_checkpoint         = 0;
+      Clock::time_point                started                 = Clock::now();
+      Clock::time_point                last_progress           = Clock::now();
+      double                           session_start_strain    = 0;
+      double                           preparation_seconds     = 0;
+      double                           preparation_cpu_seconds = 0;
+      double                           shear_cpu_start         = 0;
 
       std::ostream &
       log()
@@ -114,7 +125,8 @@ namespace cohflow::apps
           ci > 0 ? (std::floor(cell.strain() / ci + 1e-9) + 1) * ci : 1e300;
         session_start_strain = cell.strain();
         recorder.start(cell);
-        started = Clock::now();
+        started         = Clock::now();
+        shear_cpu_start = cpu_seconds();
       }
 
       void
@@ -125,7 +137,8 @@ namespace cohflow::apps
                 << ", I = " << parameters.cell.inertial_number
                 << ", eta = " << parameters.cell.adhesion_index
                 << "; generating and compacting the sample" << std::endl;
-        const auto t0 = Clock::now();
+        const auto   t0     = Clock::now();
+        const double cpu_t0 = cpu_seconds();
         cell.prepare([this](const dem::ShearCell &c) {
           if (!context.quiet && seconds_since(last_progress) > 2)
             {
@@ -134,12 +147,14 @@ namespace cohflow::apps
                     << ", H = " << c.height() << std::endl;
             }
         });
-        preparation_seconds = seconds_since(t0);
+        preparation_seconds     = seconds_since(t0);
+        preparation_cpu_seconds = cpu_seconds() - cpu_t0;
         if (!context.quiet)
           {
             log() << "shear: compacted in " << duration(preparation_seconds)
-                  << " (" << cell.compaction_time()
-                  << " t0): H = " << cell.height() << ", L = " << cell.width()
+                  << " (CPU " << preparation_cpu_seconds << " s, "
+                  << cell.compaction_time() << " t0): H = " << cell.height()
+                  << ", L = " << cell.width()
                   << ", nu = " << cell.bulk_packing_fraction()
                   << ", top wall v_x = " << cell.top_wall_velocity()
                   << "\nactive effects:\n";
@@ -379,11 +394,13 @@ namespace cohflow::apps
       void
       print_summary(const coupling::ShearSummary &s, double shear_seconds)
       {
+        const double strain =
+          std::max(1e-12, cell.strain() - session_start_strain);
         log() << "shear: done in " << duration(shear_seconds) << " ("
-              << shear_seconds /
-                   std::max(1e-12, cell.strain() - session_start_strain)
-              << " s per unit strain); results in " << output.path().string()
-              << "\n"
+              << shear_seconds / strain << " s wall, "
+              << (cpu_seconds() - shear_cpu_start) / strain
+              << " s CPU per unit strain); results in "
+              << output.path().string() << "\n"
               << summary_table(s) << std::flush;
       }
 
@@ -397,9 +414,10 @@ namespace cohflow::apps
             << "active effects:\n";
         for (const auto &e : cell.active_effects())
           out << "  " << e << "\n";
-        out << "preparation wall time: " << preparation_seconds
-            << " s (0 when resumed)\n"
-            << "shear wall time (this session): " << shear_seconds << " s for "
+        out << "preparation wall time: " << preparation_seconds << " s, CPU "
+            << preparation_cpu_seconds << " s (0 when resumed)\n"
+            << "shear wall time (this session): " << shear_seconds << " s, CPU "
+            << cpu_seconds() - shear_cpu_start << " s for "
             << cell.strain() - session_start_strain << " strain\n"
             << "NLGS: " << t.steps << " steps, " << t.mean_sweeps_per_step()
             << " sweeps/step, max " << t.max_sweeps_in_a_step << ", "
