@@ -18,10 +18,11 @@
 //         reuse, grid sequencing) and levelsN (N coarse meshes)
 // FILE    rows are appended to it (whitespace-separated, '#' header).
 //
-// Rows go to stdout too. Run it nice'd on a quiet machine. The rows of the
-// table in docs/performance.md were run one case and refinement at a time
-// with this program (the shipped scenes with `cohflow flow`); the sweep of
-// scripts/flow_scaling to ~1e6 DoFs and its plot have not been run yet.
+// Rows go to stdout too. Run it nice'd on a quiet machine. In
+// docs/performance.md the first table of the faster solver was run one case
+// and refinement at a time with this program (the shipped scenes with
+// `cohflow flow`); the time-vs-DoFs table and plot came from
+// scripts/flow_scaling (the channel's 1.2e6-DoF point was not completed).
 
 #include <deal.II/base/mpi.h>
 
