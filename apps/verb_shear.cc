@@ -396,10 +396,11 @@ namespace cohflow::apps
       {
         const double strain =
           std::max(1e-12, cell.strain() - session_start_strain);
+        std::ostringstream per_strain;
+        per_strain << std::setprecision(3) << shear_seconds / strain
+                   << " s wall, " << (cpu_seconds() - shear_cpu_start) / strain;
         log() << "shear: done in " << duration(shear_seconds) << " ("
-              << shear_seconds / strain << " s wall, "
-              << (cpu_seconds() - shear_cpu_start) / strain
-              << " s CPU per unit strain); results in "
+              << per_strain.str() << " s CPU per unit strain); results in "
               << output.path().string() << "\n"
               << summary_table(s) << std::flush;
       }
