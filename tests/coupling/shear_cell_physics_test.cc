@@ -14,8 +14,9 @@ using namespace cohflow;
 
 namespace
 {
-  // 150 disks at I = 0.2 over 4 strain units (1 transient), records every
-  // 0.02: about 150 steady records, a few seconds of shearing per cell.
+  // 150 disks at I = 0.2 over 5 strain units (1 transient), records every
+  // 0.02: 200 records after the transient, of which MSER must keep more
+  // than half as steady; a few seconds of shearing per cell.
   dem::ShearCellParameters
   small_cell(double eta)
   {
@@ -27,7 +28,7 @@ namespace
     p.time_step            = 2e-3;
     p.compaction_time_step = 5e-3;
     p.compaction_tolerance = 1e-2;
-    p.shear_strain         = 4;
+    p.shear_strain         = 5;
     p.record_interval      = 0.02;
     return p;
   }
