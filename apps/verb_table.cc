@@ -70,14 +70,21 @@ namespace cohflow::apps
       return exit_user_error;
     }
 
+    /// A file the sub-command would write must not exist, unless --force.
+    void
+    refuse_existing(const std::filesystem::path &file, bool force)
+    {
+      if (std::filesystem::exists(file) && !force)
+        throw coupling::OutputError("'" + file.string() +
+                                    "' exists; use --force to overwrite it");
+    }
+
     int
     export_csv(const TableOptions &o, const coupling::RheologyTable &t)
     {
       if (o.csv.empty())
         throw coupling::OutputError("export needs --csv FILE");
-      if (std::filesystem::exists(o.csv) && !o.force)
-        throw coupling::OutputError("'" + o.csv.string() +
-                                    "' exists; use --force to overwrite it");
+      refuse_existing(o.csv, o.force);
       coupling::write_text_atomically(o.csv, coupling::table_csv(t));
       return 0;
     }
@@ -108,9 +115,7 @@ namespace cohflow::apps
     {
       if (o.output.empty())
         throw coupling::OutputError("fit needs --output FILE.h5");
-      if (std::filesystem::exists(o.output) && !o.force)
-        throw coupling::OutputError("'" + o.output.string() +
-                                    "' exists; use --force to overwrite it");
+      refuse_existing(o.output, o.force);
       coupling::calibrate(t, o.fit);
       coupling::write_table(o.output, t);
       std::cout << coupling::table_info(t);
