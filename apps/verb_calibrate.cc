@@ -110,6 +110,27 @@ namespace cohflow::apps
         return context.output.file(table_name);
       }
 
+      /// Half-run cells keep their checkpoints here (coupling/campaign.h).
+      std::filesystem::path
+      checkpoint_directory() const
+      {
+        return context.output.file("cells");
+      }
+
+      void
+      report_half_run_cells()
+      {
+        std::size_t n = 0;
+        for (const auto &entry :
+             std::filesystem::directory_iterator(checkpoint_directory()))
+          n += entry.path().extension() == ".checkpoint";
+        if (n > 0)
+          log() << "calibrate: " << n
+                << (n == 1 ? " half-run cell continues from its checkpoint" :
+                             " half-run cells continue from their checkpoints")
+                << " in " << checkpoint_directory().string() << std::endl;
+      }
+
       std::string
       open_table()
       {
@@ -130,8 +151,12 @@ namespace cohflow::apps
                 log() << "calibrate: resuming " << table_file().string()
                       << " with " << table.runs().size() << " of "
                       << table.n_cells() << " cells done" << std::endl;
+                std::filesystem::create_directories(checkpoint_directory());
+                report_half_run_cells();
                 return "";
               }
+            // A fresh campaign (--force) must not continue stale cells.
+            std::filesystem::remove_all(checkpoint_directory());
             table                 = coupling::RheologyTable(c.inertial_numbers,
                                             c.adhesion_indices,
                                             c.replicas);
@@ -142,6 +167,7 @@ namespace cohflow::apps
             p.created             = coupling::utc_now();
             p.base_seed           = parameters.shear.cell.seed;
             coupling::write_table(table_file(), table);
+            std::filesystem::create_directories(checkpoint_directory());
           }
         catch (const std::exception &e)
           {
@@ -213,7 +239,12 @@ namespace cohflow::apps
         std::vector<coupling::ShearCellSetup> setups;
         for (std::size_t i = 0; i < parameters.campaign.inertial_numbers.size();
              ++i)
-          setups.push_back(parameters.cell_setup(i));
+          {
+            setups.push_back(parameters.cell_setup(i));
+            setups.back().checkpoint_directory = checkpoint_directory();
+            setups.back().checkpoint_interval =
+              parameters.shear.run.checkpoint_interval;
+          }
         return coupling::run_campaign(
           table,
           [&setups](const coupling::CellTask &task) {

@@ -1,4 +1,5 @@
 #include <coupling/campaign.h>
+#include <coupling/output_directory.h>
 #include <coupling/shear_recorder.h>
 #include <dem/binary_io.h>
 
@@ -14,6 +15,8 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -42,7 +45,8 @@ namespace cohflow::coupling
     }
 
     /// Runs a cell; never throws. The campaign, not the runner, owns the
-    /// key, targets, seed and wall time of the record.
+    /// key, targets and seed of the record; it adds this session's wall
+    /// and CPU time to what the runner reports from earlier sessions.
     RunRecord
     run_safely(const CellRunner &runner, const CellTask &task)
     {
@@ -69,8 +73,8 @@ namespace cohflow::coupling
       record.target_inertial_number = task.inertial_number;
       record.target_adhesion_index  = task.adhesion_index;
       record.seed                   = task.seed;
-      record.wall_seconds           = seconds_since(start);
-      record.cpu_seconds            = thread_cpu_seconds() - cpu_start;
+      record.wall_seconds += seconds_since(start);
+      record.cpu_seconds += thread_cpu_seconds() - cpu_start;
       return record;
     }
 
@@ -436,14 +440,16 @@ namespace cohflow::coupling
   std::vector<CellTask>
   pending_cells(const RheologyTable &t)
   {
-    // One adhesion index after the other, each from the largest I down:
-    // a campaign stopped part-way holds complete high-I stretches of the
-    // first flow curves (eta = 0 first, which the mu(I) fit needs), and
-    // the cheap fast cells come before the slow quasi-static ones.
+    // From the largest I down, every adhesion index at each I (eta = 0
+    // first): the sweeps per step, so the cost, grow as I falls and eta
+    // rises, and a campaign stopped part-way holds complete high-I columns
+    // over all eta, which the cohesion, collapse and nu_max fits need
+    // (the quasi-static cohesive cells, the slowest and the most often
+    // banded, come last).
     std::vector<CellTask> tasks;
     const std::size_t     n_i = t.inertial_numbers().size();
-    for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
-      for (std::size_t i = n_i; i-- > 0;)
+    for (std::size_t i = n_i; i-- > 0;)
+      for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
         for (std::size_t r = 0; r < t.n_replicas(); ++r)
           {
             const CellKey key{i, j, r};
@@ -518,6 +524,142 @@ namespace cohflow::coupling
     }
   } // namespace
 
+  std::filesystem::path
+  cell_checkpoint_file(const ShearCellSetup &setup, const CellKey &key)
+  {
+    if (setup.checkpoint_directory.empty() || !(setup.checkpoint_interval > 0))
+      return {};
+    return setup.checkpoint_directory / (cell_name(key) + ".checkpoint");
+  }
+
+  namespace
+  {
+    constexpr const char *cell_checkpoint_tag = "cohflow campaign cell v1";
+
+    /// A cell part-way through its shear: the DEM state, the records so
+    /// far and the time spent, on disk at record boundaries (where the
+    /// recorder's accumulators are empty), so that a resumed cell takes
+    /// the uninterrupted one's steps and records bit for bit.
+    class CellProgress
+    {
+    public:
+      CellProgress(const ShearCellSetup &setup, const CellTask &task)
+        : file(cell_checkpoint_file(setup, task.key))
+        , task(task)
+        , interval(setup.checkpoint_interval)
+        , session_start(Clock::now())
+        , session_cpu_start(thread_cpu_seconds())
+      {}
+
+      /// Restores @p cell and @p recorder from the checkpoint if there is
+      /// one; throws for one of another task or a corrupt file.
+      bool
+      restore(dem::ShearCell &cell, ShearRecorder &recorder)
+      {
+        if (file.empty() || !std::filesystem::exists(file))
+          return false;
+        std::ifstream in(file, std::ios::binary);
+        try
+          {
+            dem::binary::expect_tag(in, cell_checkpoint_tag);
+            std::uint64_t seed            = 0;
+            double        inertial_number = 0, adhesion_index = 0;
+            dem::binary::read(in, seed);
+            dem::binary::read(in, inertial_number);
+            dem::binary::read(in, adhesion_index);
+            if (seed != task.seed || inertial_number != task.inertial_number ||
+                adhesion_index != task.adhesion_index)
+              throw std::runtime_error("written for another cell (seed, I "
+                                       "or eta differ)");
+            dem::binary::read(in, earlier_wall);
+            dem::binary::read(in, earlier_cpu);
+            cell.load_state(in);
+            recorder.load(in);
+          }
+        catch (const std::exception &e)
+          {
+            throw std::runtime_error("cannot resume the cell from '" +
+                                     file.string() + "': " + e.what());
+          }
+        next = (std::floor(cell.strain() / interval + 1e-9) + 1) * interval;
+        return true;
+      }
+
+      void
+      started_fresh()
+      {
+        next = interval;
+      }
+
+      /// Saves a checkpoint when @p cell has passed the next interval.
+      void
+      after_record(const dem::ShearCell &cell, const ShearRecorder &recorder)
+      {
+        if (file.empty() || cell.strain() < next)
+          return;
+        write_atomically(file, [&](const std::filesystem::path &tmp) {
+          std::ofstream out(tmp, std::ios::binary);
+          dem::binary::write_tag(out, cell_checkpoint_tag);
+          dem::binary::write(out, task.seed);
+          dem::binary::write(out, task.inertial_number);
+          dem::binary::write(out, task.adhesion_index);
+          dem::binary::write(out, wall_seconds());
+          dem::binary::write(out, cpu_seconds());
+          cell.save_state(out);
+          recorder.save(out);
+          out.flush();
+          if (!out)
+            throw OutputError("cannot write the checkpoint " + tmp.string());
+        });
+        next += interval;
+      }
+
+      /// The cell is done: its record is about to enter the table.
+      void
+      finished() const
+      {
+        if (!file.empty())
+          std::filesystem::remove(file);
+      }
+
+      /// Spent in earlier sessions (up to their last checkpoint): the
+      /// campaign adds this session's time.
+      double
+      earlier_wall_seconds() const
+      {
+        return earlier_wall;
+      }
+
+      double
+      earlier_cpu_seconds() const
+      {
+        return earlier_cpu;
+      }
+
+    private:
+      std::filesystem::path file;
+      CellTask              task;
+      double                interval;
+      double                next         = 0;
+      double                earlier_wall = 0;
+      double                earlier_cpu  = 0;
+      Clock::time_point     session_start;
+      double                session_cpu_start;
+
+      double
+      wall_seconds() const
+      {
+        return earlier_wall + seconds_since(session_start);
+      }
+
+      double
+      cpu_seconds() const
+      {
+        return earlier_cpu + thread_cpu_seconds() - session_cpu_start;
+      }
+    };
+  } // namespace
+
   RunRecord
   run_shear_cell(const ShearCellSetup &setup, const CellTask &task)
   {
@@ -526,7 +668,6 @@ namespace cohflow::coupling
     p.adhesion_index           = task.adhesion_index;
     p.seed                     = task.seed;
     dem::ShearCell cell(p);
-    cell.prepare();
 
     // The recorder of `cohflow shear`: a campaign cell measures exactly as
     // a single run does.
@@ -537,16 +678,25 @@ namespace cohflow::coupling
     const dem::MeasurementSettings settings =
       ShearRecorder::settings_for(cell, setup.settings, bins);
     ShearRecorder recorder(settings, p.record_interval);
+    CellProgress  progress(setup, task);
+    if (!progress.restore(cell, recorder))
+      {
+        cell.prepare();
+        progress.started_fresh();
+      }
     recorder.start(cell);
     while (cell.strain() < p.shear_strain)
       {
         cell.advance();
-        recorder.after_step(cell, cell.snapshot());
+        if (recorder.after_step(cell, cell.snapshot()))
+          progress.after_record(cell, recorder);
       }
     const ShearTimeSeries &series  = recorder.series();
     const ShearSummary     summary = summarize(series, setup.rules);
 
     RunRecord record;
+    record.wall_seconds   = progress.earlier_wall_seconds();
+    record.cpu_seconds    = progress.earlier_cpu_seconds();
     record.status         = status_of(summary);
     record.reason         = join(summary.warnings());
     record.steady_records = summary.steady.n;
@@ -566,6 +716,7 @@ namespace cohflow::coupling
                                        eta * pressure.std / pressure.mean,
                                        eta * pressure.standard_error /
                                          pressure.mean};
+    progress.finished();
     return record;
   }
 } // namespace cohflow::coupling

@@ -22,19 +22,6 @@ namespace cohflow::coupling
     }
 
     std::string
-    run_name(const CellKey &k)
-    {
-      char name[64];
-      std::snprintf(name,
-                    sizeof name,
-                    "cell_i%03zu_eta%03zu_r%03zu",
-                    k.i_index,
-                    k.eta_index,
-                    k.replica);
-      return name;
-    }
-
-    std::string
     number(double x)
     {
       if (std::isnan(x))
@@ -55,6 +42,19 @@ namespace cohflow::coupling
                                       " axis not strictly increasing");
     }
   } // namespace
+
+  std::string
+  cell_name(const CellKey &k)
+  {
+    char name[64];
+    std::snprintf(name,
+                  sizeof name,
+                  "cell_i%03zu_eta%03zu_r%03zu",
+                  k.i_index,
+                  k.eta_index,
+                  k.replica);
+    return name;
+  }
 
   std::string
   to_string(CellStatus status)
@@ -157,10 +157,10 @@ namespace cohflow::coupling
     const auto &k = run.key;
     if (k.i_index >= i_axis.size() || k.eta_index >= eta_axis.size() ||
         k.replica >= replicas)
-      throw std::invalid_argument("run " + run_name(k) +
+      throw std::invalid_argument("run " + cell_name(k) +
                                   " is outside the grid");
     if (has_run(k))
-      throw std::invalid_argument("run " + run_name(k) +
+      throw std::invalid_argument("run " + cell_name(k) +
                                   " is already recorded");
     run_list.push_back(run);
   }
@@ -293,7 +293,7 @@ namespace cohflow::coupling
     void
     write_run(const hdf5::Group &runs, const RunRecord &r, std::size_t order)
     {
-      const auto g = runs.create_group(run_name(r.key));
+      const auto g = runs.create_group(cell_name(r.key));
       g.set_attribute("i_index", static_cast<long long>(r.key.i_index));
       g.set_attribute("eta_index", static_cast<long long>(r.key.eta_index));
       g.set_attribute("replica", static_cast<long long>(r.key.replica));
@@ -593,14 +593,14 @@ namespace cohflow::coupling
       }
     out << "  cost per cell (wall s, CPU s of its thread):\n";
     for (const auto &r : t.runs())
-      out << "    " << run_name(r.key)
+      out << "    " << cell_name(r.key)
           << " (I = " << number(r.target_inertial_number)
           << ", eta = " << number(r.target_adhesion_index)
           << "): " << number(r.wall_seconds) << ", " << number(r.cpu_seconds)
           << "\n";
     for (const auto &r : t.runs())
       if (r.status != CellStatus::ok)
-        out << "  " << run_name(r.key)
+        out << "  " << cell_name(r.key)
             << " (I = " << number(r.target_inertial_number)
             << ", eta = " << number(r.target_adhesion_index)
             << "): " << to_string(r.status) << ": " << r.reason << "\n";

@@ -19,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -39,14 +40,16 @@ namespace cohflow::coupling
   std::uint64_t
   cell_seed(const RheologyTable &table, const CellKey &key);
 
-  /// The cells of @p table's grid that are not in it yet: eta ascending,
-  /// then I descending, then replica (the order they are handed out in).
+  /// The cells of @p table's grid that are not in it yet: I descending,
+  /// then eta ascending, then replica (the order they are handed out in).
   std::vector<CellTask>
   pending_cells(const RheologyTable &table);
 
   /// Runs one cell and returns its record. May throw: the campaign turns an
   /// exception into a failed record with the message as the reason.
-  /// Called concurrently from several threads.
+  /// Called concurrently from several threads. The record's wall and CPU
+  /// seconds are those of earlier sessions (a resumed cell; else 0): the
+  /// campaign adds this call's.
   using CellRunner = std::function<RunRecord(const CellTask &)>;
 
   /// What the progress callback sees after each finished cell.
@@ -101,9 +104,19 @@ namespace cohflow::coupling
     SummaryRules             rules;
     /// Gap height estimated for the profile binning (when profile_bins = 0).
     double estimated_height = 20;
+    /// Where a running cell keeps its checkpoint (empty: none). A cell
+    /// that finds one continues from it, bit-identical to an uninterrupted
+    /// run, so a campaign killed mid-cell loses at most one interval.
+    std::filesystem::path checkpoint_directory;
+    double                checkpoint_interval = 1; ///< strain; 0: none
   };
 
-  /// Runs the contact-dynamics shear cell of @p task: prepare, shear for
+  /// The checkpoint file of @p key's cell (empty if @p setup keeps none).
+  std::filesystem::path
+  cell_checkpoint_file(const ShearCellSetup &setup, const CellKey &key);
+
+  /// Runs the contact-dynamics shear cell of @p task (from its checkpoint,
+  /// if setup keeps checkpoints and one is there): prepare, shear for
   /// cell.shear_strain with a record every record_interval (stress averaged
   /// over the interval's steps), summarize. Status: shear band if the mean
   /// profile is banded; not converged if the steady state was not reached,

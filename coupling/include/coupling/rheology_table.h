@@ -83,6 +83,10 @@ namespace cohflow::coupling
     operator==(const CellKey &o) const;
   };
 
+  /// "cell_i003_eta001_r000": the cell's name in the table and on disk.
+  std::string
+  cell_name(const CellKey &key);
+
   /// One finished shear cell.
   struct RunRecord
   {

@@ -22,6 +22,17 @@ add_test(NAME regression.calibrate_resume
 set_tests_properties(regression.calibrate_resume PROPERTIES LABELS regression
   TIMEOUT 600)
 
+# Kill the campaign while a cell is half-run (a checkpoint in cells/),
+# --resume: the cell continues from its checkpoint and the table is the
+# uninterrupted one.
+add_test(NAME regression.calibrate_kill_mid_cell
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_kill_mid_cell.sh
+          $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
+          ${CMAKE_CURRENT_BINARY_DIR}/calibrate_kill_mid_cell ${NUMDIFF}
+          ${CMAKE_CURRENT_SOURCE_DIR}/expected/calibrate_tiny/table.csv)
+set_tests_properties(regression.calibrate_kill_mid_cell PROPERTIES
+  LABELS regression TIMEOUT 600)
+
 # A bad grid is refused before any work, naming file, line and parameter;
 # a damaged table is refused by `cohflow table`.
 cohflow_regression(calibrate_bad_grid VERB calibrate
