@@ -313,7 +313,13 @@ namespace cohflow::apps
                         {"max_sweeps_in_a_step", double(s.max_sweeps_in_a_step)},
                         {"worst_max_residual", s.worst_max_residual},
                         {"neighbour_rebuilds", double(s.neighbour_rebuilds)}};
-        p.effects    = cell.active_effects();
+        // The sweeps-per-step distribution, non-empty bins only.
+        for (std::size_t k = 0; k < s.sweeps_histogram.size(); ++k)
+          if (s.sweeps_histogram[k] > 0)
+            p.solver.emplace_back("steps_with_sweeps_from_" +
+                                    std::to_string(1u << k),
+                                  double(s.sweeps_histogram[k]));
+        p.effects = cell.active_effects();
         return p;
       }
 
@@ -423,6 +429,8 @@ namespace cohflow::apps
             << "NLGS: " << t.steps << " steps, " << t.mean_sweeps_per_step()
             << " sweeps/step, max " << t.max_sweeps_in_a_step << ", "
             << t.steps_not_converged << " steps not converged\n"
+            << "NLGS sweeps per step: " << dem::describe_sweep_distribution(t)
+            << "\n"
             << summary_table(s);
         for (const auto &w : s.warnings())
           out << "warning: " << w << "\n";
