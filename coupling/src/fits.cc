@@ -345,20 +345,22 @@ namespace cohflow::coupling
         result.ok = false;
         result.message += "; the joint polish left the collapse optimum";
       }
+    // The collapse optimum with alpha undetermined, when the joint fit
+    // cannot say more.
+    const auto undetermined = [&](const std::string &why) {
+      FitResult bounded = at;
+      bounded.ok        = false;
+      bounded.dof       = result.dof;
+      bounded.parameters.push_back({"alpha", alpha, NAN});
+      bounded.message += "; alpha is not determined in [0, " +
+                         std::to_string(alpha_max) + "] (" + why + ")";
+      return bounded;
+    };
+    if (result.parameters.empty()) // e.g. three points for three parameters
+      return undetermined("joint fit: " + result.message);
     const double a_fit = result["alpha"].value;
     if (!(a_fit >= 0 && a_fit <= alpha_max))
-      {
-        // The unconstrained polish left the search range: report the
-        // collapse optimum, with alpha undetermined.
-        FitResult bounded = at;
-        bounded.ok        = false;
-        bounded.dof       = result.dof;
-        bounded.parameters.push_back({"alpha", alpha, NAN});
-        bounded.message += "; alpha is not determined in [0, " +
-                           std::to_string(alpha_max) +
-                           "] (the joint fit left the range)";
-        return bounded;
-      }
+      return undetermined("the joint fit left the range");
     if (result.ok && (a_fit <= 1e-9 || a_fit >= alpha_max))
       result.message += "; alpha at the end of its search range [0, " +
                         std::to_string(alpha_max) + "]";

@@ -196,6 +196,23 @@ TEST(Fits, RefusesTooFewOrUnweightedPoints)
   EXPECT_FALSE(fit_mu_of_i({}).ok);
 }
 
+// A partial campaign can hold three cohesive points: enough for (k0, beta)
+// at a fixed alpha, too few for the joint fit. The collapse fit must then
+// report alpha as undetermined, not throw (it did: "no fitted parameter").
+TEST(Fits, CollapseWithThreePointsLeavesAlphaUndetermined)
+{
+  // The case met: eta = 5 at the three largest I (the partial campaign).
+  const auto            all = cohesion_points(11);
+  std::vector<FitPoint> points(all.begin() + 7, all.begin() + 10);
+  FitResult             f;
+  ASSERT_NO_THROW(f = fit_cohesion_collapse(points, 1.0));
+  EXPECT_FALSE(f.ok);
+  EXPECT_NE(f.message.find("alpha is not determined"), std::string::npos)
+    << f.message;
+  EXPECT_TRUE(std::isnan(f["alpha"].error));
+  EXPECT_TRUE(std::isfinite(f["k0"].value));
+}
+
 TEST(Fits, CalibrateATableUsesMeasuredValuesAndStoresTheFits)
 {
   // Cells whose measured I is 20% below the target (walls slip) and whose
