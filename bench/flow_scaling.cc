@@ -11,11 +11,12 @@
 //         strip of 2 x 8 coarse cells) | channel (mu(I) cross-section,
 //         6 x 3 coarse cells) | channel_cohesive
 // SOLVER  fast (defaults: adaptive continuation, Eisenstat-Walker, AMG
-//         reuse) | baseline (the previous solver: three epsilon stages,
-//         CG to 1e-8 every step, AMG rebuilt every step) | a '+'-joined
-//         subset of ladder, exact, noreuse, onemesh (fast without that
-//         feature: continuation only on failure, Eisenstat-Walker, AMG
-//         reuse, grid sequencing) and levelsN (N coarse meshes)
+//         reuse, primal-dual Newton) | baseline (the previous solver:
+//         three epsilon stages, CG to 1e-8 every step, AMG rebuilt every
+//         step, plain Newton) | a '+'-joined subset of ladder, exact,
+//         noreuse, onemesh, plain (fast without that feature: continuation
+//         only on failure, Eisenstat-Walker, AMG reuse, grid sequencing,
+//         primal-dual Newton) and levelsN (N coarse meshes)
 // FILE    rows are appended to it (whitespace-separated, '#' header).
 //
 // Rows go to stdout too. Run it nice'd on a quiet machine. In
@@ -139,12 +140,14 @@ main(int argc, char **argv)
                 settings.reuse_preconditioner = false;
               if (flag == "onemesh" || flag == "baseline")
                 settings.coarse_mesh_levels = 0;
+              if (flag == "plain" || flag == "baseline")
+                settings.primal_dual_newton = false;
               const bool levels = flag.rfind("levels", 0) == 0;
               if (levels)
                 settings.coarse_mesh_levels = std::stoul(flag.substr(6));
               if (flag != "fast" && flag != "baseline" && flag != "ladder" &&
                   flag != "exact" && flag != "noreuse" && flag != "onemesh" &&
-                  !levels)
+                  flag != "plain" && !levels)
                 throw std::invalid_argument("unknown solver flag '" + flag +
                                             "'");
             }

@@ -247,8 +247,14 @@ namespace cohflow::continuum
     }
     void
     setup_system();
+    /// With @p update (ghosted): u is the trial u0 + lambda update, and the
+    /// primal-dual direction iterate is advanced to it (into dual_trial).
     double
-    assemble_system(const MPIVector &u, Linearization mode, bool with_matrix);
+    assemble_system(const MPIVector &u,
+                    Linearization    mode,
+                    bool             with_matrix,
+                    const MPIVector *update = nullptr,
+                    double           lambda = 0);
     double
     residual(const MPIVector &u);
     TrilinosWrappers::PreconditionAMG::AdditionalData
@@ -307,6 +313,13 @@ namespace cohflow::continuum
     TrilinosWrappers::SparseMatrix            system_matrix;
     MPIVector                                 solution; ///< ghosted
     MPIVector current, newton_update, system_rhs, evaluation_point;
+    MPIVector ghosted_update; ///< newton_update with ghosts (line search)
+    /// Primal-dual Newton: the direction iterate w at each quadrature point
+    /// of the accepted state (index active_cell_index * n_q + q), and the
+    /// one of the last line-search trial. dual_reset: the next assembly
+    /// sets w = grad u / |grad u|_reg (a plain Newton step).
+    std::vector<Tensor<1, dim>> dual, dual_trial;
+    bool                        dual_reset = true;
     /// AMG kept across Newton steps (reuse_preconditioner); reset with the
     /// mesh. amg_rate: CG iterations per decade on a fresh hierarchy.
     std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg;
@@ -468,6 +481,10 @@ namespace cohflow::continuum
     system_matrix.reinit(locally_owned, locally_owned, dsp, comm);
     solution.reinit(locally_owned, locally_relevant, comm);
     evaluation_point.reinit(locally_owned, locally_relevant, comm);
+    ghosted_update.reinit(locally_owned, locally_relevant, comm);
+    dual.clear();
+    dual_trial.clear();
+    dual_reset = true;
     current.reinit(locally_owned, comm);
     newton_update.reinit(locally_owned, comm);
     system_rhs.reinit(locally_owned, comm);
@@ -484,10 +501,31 @@ namespace cohflow::continuum
   // Assembles the residual R(u) (rhs = -R) and, with @p with_matrix, the
   // Picard matrix (eta_eff) or the Newton tangent with the safeguard.
   // Returns ||R|| over the unconstrained DoFs.
+  //
+  // Newton tangent, with m = grad u / gr (gr = |grad u|_reg) and
+  // c = 1 - d ln tau / d ln gr:
+  //   plain        eta (I - c m (x) m)
+  //   primal-dual  eta (I - c (w (x) m + m (x) w) / 2)
+  // (Chan, Golub & Mulet 1999 for total variation; the stress-velocity
+  // Newton of viscoplastic and ice-sheet solvers). w is a second unknown
+  // at each quadrature point with the constitutive relation written as
+  // w gr = grad u; linearizing it about (u0, w0) gives
+  //   dw = (m0 - w0) + (grad du - w0 (m0 . grad du)) / gr0,
+  // and eliminating dw from the linearized momentum balance gives the
+  // tangent above (symmetrized) with the ordinary residual on the right:
+  // the same solution, w -> m at convergence. Why: where the stress
+  // saturates (mu(I) at I >> I0, the free-surface corners of the channel,
+  // c -> 1) the plain tangent's stiffness along m is eta (1 - c) ~ 1e-4
+  // eta, and Newton throws |grad u| there to 1e7 1/s (measured on the
+  // channel's third Kelly cycle); w is kept in the unit ball (|m| < 1), so
+  // the rank-two term cannot cancel the stiffness along a gradient that has
+  // jumped away from the direction the stress had.
   double
   ShearFlow::Implementation::assemble_system(const MPIVector &u,
                                              Linearization    mode,
-                                             bool             with_matrix)
+                                             bool             with_matrix,
+                                             const MPIVector *update,
+                                             const double     lambda)
   {
     const QGauss<dim>           quadrature(fe.degree + 2);
     FEValues<dim>               fe_values(fe,
@@ -498,12 +536,21 @@ namespace cohflow::continuum
     const unsigned int          n_q           = quadrature.size();
     FullMatrix<double>          cell_matrix(dofs_per_cell, dofs_per_cell);
     dealii::Vector<double>      cell_rhs(dofs_per_cell);
-    std::vector<Tensor<1, dim>> grad_u(n_q);
+    std::vector<Tensor<1, dim>> grad_u(n_q), grad_du(n_q);
     std::vector<types::global_dof_index> dofs(dofs_per_cell);
     const double                         safety = problem.solver.tangent_safety;
     const double                         f      = scene.body_force;
-    TimerOutput::Scope                   t(*timer, "assembly");
+    const bool         primal_dual = problem.solver.primal_dual_newton;
+    const std::size_t  n_points    = triangulation.n_active_cells() * n_q;
+    TimerOutput::Scope t(*timer, "assembly");
     system_ready = false;
+    if (primal_dual && dual.size() != n_points)
+      {
+        dual.assign(n_points, Tensor<1, dim>());
+        dual_reset = true;
+      }
+    if (primal_dual && update)
+      dual_trial.resize(n_points);
 
     if (with_matrix)
       system_matrix = 0;
@@ -515,6 +562,8 @@ namespace cohflow::continuum
         {
           fe_values.reinit(cell);
           fe_values.get_function_gradients(u, grad_u);
+          if (primal_dual && update)
+            fe_values.get_function_gradients(*update, grad_du);
           cell_matrix = 0;
           cell_rhs    = 0;
           for (unsigned int q = 0; q < n_q; ++q)
@@ -522,18 +571,64 @@ namespace cohflow::continuum
               const double gd = grad_u[q].norm();
               const double p  = scene.pressure(fe_values.quadrature_point(q));
               const auto   v  = law.viscosity(gd, p, epsilon);
+              const double gr = v.regularized_rate;
               clamped_points += v.stress.ic_clamped;
-              // Tangent: eta I + alpha (deta/dgd / gd) grad u (x) grad u;
-              // its smallest eigenvalue is eta + alpha gd deta/dgd.
-              double k = gd > 0 ? v.dviscosity_drate / gd : 0;
-              if (mode == Linearization::picard)
-                k = 0;
-              else if (v.viscosity + gd * gd * k < safety * v.viscosity)
+              const Tensor<1, dim> m = grad_u[q] / gr;
+              Tensor<1, dim>       w = m;
+              if (primal_dual)
                 {
-                  k = -(1 - safety) * v.viscosity / (gd * gd);
-                  ++safeguarded_points;
+                  const std::size_t index = cell->active_cell_index() * n_q + q;
+                  if (update)
+                    {
+                      // Linearized w gr = grad u about the accepted state
+                      // u0 = u - lambda du, w0, projected into the unit
+                      // ball.
+                      const Tensor<1, dim> grad0 =
+                        grad_u[q] - lambda * grad_du[q];
+                      const double gr0 =
+                        std::sqrt(grad0.norm_square() + epsilon * epsilon);
+                      const Tensor<1, dim> m0 = grad0 / gr0;
+                      const Tensor<1, dim> w0 = dual[index];
+                      const Tensor<1, dim> dw =
+                        (m0 - w0) + (grad_du[q] - w0 * (m0 * grad_du[q])) / gr0;
+                      // A damped step: the linearization did not predict
+                      // the residual, so its prediction of w is not used
+                      // either; w restarts from the trial state (a plain
+                      // Newton tangent next). Measured on the channel scene
+                      // (Newton steps per mesh): 11 7 10 10 9 9 with the
+                      // restart, 30 8 13 9 10 10 advancing w by lambda dw,
+                      // 27 6 10 9 9 8 by the full dw, 17 8 15 9 10 10 keeping
+                      // w0; plain Newton 7 8 10 10 10 36.
+                      w                 = lambda < 1 ? m : w0 + dw;
+                      const double norm = w.norm();
+                      if (norm > 1)
+                        w /= norm;
+                      dual_trial[index] = w;
+                    }
+                  else if (dual_reset)
+                    dual[index] = m;
+                  else
+                    w = dual[index];
+                }
+              // c = 1 - d ln tau / d ln gr (plain tangent eta (I - c m (x) m),
+              // deta/dgd = -c eta gd / gr^2). The rank-two term's extreme
+              // eigenvalues are (w.m -+ |w||m|)/2: the smallest eigenvalue
+              // of the tangent is kept >= safety eta.
+              double c =
+                gd > 0 ? -v.dviscosity_drate * gr * gr / (gd * v.viscosity) : 0;
+              if (mode == Linearization::picard)
+                c = 0;
+              else if (c > 0)
+                {
+                  const double top = 0.5 * (w * m + w.norm() * m.norm());
+                  if (1 - c * top < safety)
+                    {
+                      c = (1 - safety) / top;
+                      ++safeguarded_points;
+                    }
                 }
               const double JxW = fe_values.JxW(q);
+              const double ce  = 0.5 * c * v.viscosity;
               for (unsigned int i = 0; i < dofs_per_cell; ++i)
                 {
                   const auto &grad_i = fe_values.shape_grad(i, q);
@@ -541,14 +636,17 @@ namespace cohflow::continuum
                                   f * fe_values.shape_value(i, q)) *
                                  JxW;
                   if (with_matrix)
-                    for (unsigned int j = 0; j < dofs_per_cell; ++j)
-                      {
-                        const auto &grad_j = fe_values.shape_grad(j, q);
-                        cell_matrix(i, j) +=
-                          (v.viscosity * grad_i * grad_j +
-                           k * (grad_u[q] * grad_i) * (grad_u[q] * grad_j)) *
-                          JxW;
-                      }
+                    {
+                      const double wi = w * grad_i, mi = m * grad_i;
+                      for (unsigned int j = 0; j < dofs_per_cell; ++j)
+                        {
+                          const auto &grad_j = fe_values.shape_grad(j, q);
+                          cell_matrix(i, j) +=
+                            (v.viscosity * grad_i * grad_j -
+                             ce * (wi * (m * grad_j) + mi * (w * grad_j))) *
+                            JxW;
+                        }
+                    }
                 }
             }
           cell->get_dof_indices(dofs);
@@ -710,20 +808,27 @@ namespace cohflow::continuum
                                          double       &lambda,
                                          double       &r_trial)
   {
-    lambda = 1;
+    lambda         = 1;
+    ghosted_update = newton_update;
     for (unsigned int halvings = 0; halvings < 10; ++halvings)
       {
         current = solution;
         current.add(lambda, newton_update);
         evaluation_point       = current;
         const bool with_matrix = halvings == 0;
-        r_trial =
-          assemble_system(evaluation_point, next_mode, with_matrix) / load_norm;
+        r_trial                = assemble_system(evaluation_point,
+                                  next_mode,
+                                  with_matrix,
+                                  &ghosted_update,
+                                  lambda) /
+                  load_norm;
         if (std::isfinite(r_trial) && r_trial <= (1 - 1e-4 * lambda) * r)
           {
             system_ready       = with_matrix;
             system_mode        = next_mode;
             system_safeguarded = safeguarded_points;
+            if (problem.solver.primal_dual_newton)
+              dual.swap(dual_trial);
             return true;
           }
         if (halvings < 9)
@@ -747,8 +852,11 @@ namespace cohflow::continuum
     const auto         mode_of  = [&](unsigned int k) {
       return k < picard_steps ? Linearization::picard : Linearization::newton;
     };
-    // One pass: the residual and the first step's matrix.
+    // One pass: the residual and the first step's matrix (a plain Newton
+    // tangent: the direction iterate starts from the state).
+    dual_reset   = true;
     double r     = assemble_system(solution, mode_of(0), true) / load_norm;
+    dual_reset   = false;
     system_ready = true;
     system_mode  = mode_of(0);
     system_safeguarded           = safeguarded_points;
@@ -908,6 +1016,7 @@ namespace cohflow::continuum
   {
     const auto   start = std::chrono::steady_clock::now();
     const double cpu0  = cpu_seconds();
+    dual_reset         = true; // the plain tangent at the solution
     assemble_system(solution, Linearization::newton, true);
     TrilinosWrappers::PreconditionAMG fresh;
     fresh.initialize(system_matrix, amg_data());

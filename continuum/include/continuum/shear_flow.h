@@ -102,6 +102,13 @@ namespace cohflow::continuum
     /// decreases). Granular flow curves are flat, d ln tau / d ln I ~ I/I0,
     /// so the fraction must be small or it cuts legitimate tangents.
     double tangent_safety = 1e-4;
+    /// Primal-dual (stress-velocity) Newton: the rank-one term of the
+    /// tangent uses an independent direction iterate w (w |grad u|_reg =
+    /// grad u at convergence, |w| <= 1, updated by its own linearization)
+    /// instead of grad u / |grad u|_reg (restarted from it after a damped
+    /// step). The same solution; robust where the stress saturates (mu(I)
+    /// at I >> I0). false: plain Newton.
+    bool primal_dual_newton = true;
   };
 
   struct FlowProblem
