@@ -7,6 +7,7 @@
 
 #include <coupling/output_directory.h>
 #include <coupling/picture.h>
+#include <coupling/profile_plot.h>
 #include <coupling/shear_output.h>
 #include <coupling/shear_recorder.h>
 #include <coupling/vtu.h>
@@ -350,6 +351,14 @@ namespace cohflow::apps
               coupling::write_force_picture(output.file("force_network.png"),
                                             network.applied_to(cell.snapshot()),
                                             options);
+            const std::string profile_problem =
+              coupling::write_profile_plot(output.file("velocity_profile.png"),
+                                           summary,
+                                           "steady velocity profile, " +
+                                             title.str(),
+                                           options.gnuplot);
+            if (picture_problem.empty())
+              picture_problem = profile_problem;
           }
         write_run_log(summary, shear_seconds);
         // A finished run has nothing to resume; a stale checkpoint must not

@@ -1,5 +1,6 @@
 #include <coupling/figures.h>
 #include <coupling/fits.h>
+#include <coupling/gnuplot.h>
 #include <coupling/output_directory.h>
 
 #include <algorithm>
@@ -232,7 +233,7 @@ namespace cohflow::coupling
       return f;
     }
 
-    /// Writes @p name.gp and renders @p name.png through a temporary file.
+    /// Writes @p name.gp and renders @p name.png from it.
     void
     render(const std::filesystem::path &dir,
            const std::string           &name,
@@ -241,18 +242,7 @@ namespace cohflow::coupling
     {
       const auto gp = dir / (name + ".gp");
       write_text_atomically(gp, script);
-      write_atomically(
-        dir / (name + ".png"), [&](const std::filesystem::path &temporary) {
-          const std::string command =
-            "cd '" + dir.string() + "' && " + gnuplot + " -e \"outfile='" +
-            temporary.filename().string() + "'\" '" + gp.filename().string() +
-            "' > '" + name + ".log' 2>&1";
-          if (std::system(command.c_str()) != 0 ||
-              !std::filesystem::exists(temporary))
-            throw std::runtime_error("gnuplot ('" + gnuplot +
-                                     "') failed or is not installed; see " +
-                                     (dir / (name + ".log")).string());
-        });
+      render_png(dir / (name + ".png"), gp, gnuplot);
     }
   } // namespace
 

@@ -1,3 +1,4 @@
+#include <coupling/gnuplot.h>
 #include <coupling/output_directory.h>
 #include <coupling/picture.h>
 
@@ -217,22 +218,7 @@ namespace cohflow::coupling
     std::string failure;
     try
       {
-        write_atomically(png, [&](const std::filesystem::path &temporary) {
-          // The script names the final PNG; point gnuplot at the
-          // temporary one instead, from the output directory.
-          const std::filesystem::path dir =
-            png.has_parent_path() ? png.parent_path() : ".";
-          const std::string command =
-            "cd '" + dir.string() + "' && " + options.gnuplot +
-            " -e \"outfile='" + temporary.filename().string() + "'\" '" +
-            gp.filename().string() + "' > /dev/null 2>&1";
-          if (std::system(command.c_str()) != 0 ||
-              !std::filesystem::exists(temporary))
-            throw std::runtime_error("gnuplot ('" + options.gnuplot +
-                                     "') failed or is not installed; the "
-                                     "data and script are in " +
-                                     gp.string());
-        });
+        render_png(png, gp, options.gnuplot);
       }
     catch (const std::exception &e)
       {

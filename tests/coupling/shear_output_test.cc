@@ -3,6 +3,7 @@
 
 #include <coupling/hdf5.h>
 #include <coupling/picture.h>
+#include <coupling/profile_plot.h>
 #include <coupling/shear_output.h>
 #include <coupling/shear_run.h>
 #include <coupling/vtu.h>
@@ -292,4 +293,57 @@ TEST(ShearOutput, PictureIsRenderedByGnuplot)
                                 broken),
             "");
   EXPECT_FALSE(fs::exists(scratch_dir() / "other.png"));
+}
+
+namespace
+{
+  /// A banded profile (at rest below y = 6, sheared above) with one
+  /// empty bin.
+  ShearSummary
+  banded_summary()
+  {
+    ShearSummary s;
+    for (int k = 0; k < 10; ++k)
+      {
+        const double y = k + 0.5;
+        s.profile.y.push_back(y);
+        s.profile.vx.push_back(y < 6 ? 0.0 : 0.4 * (y - 6));
+        s.profile.weight.push_back(k == 4 ? 0.0 : 1.0);
+      }
+    s.control_volume = {1.0, 9.0};
+    s.profile_fit    = dem::fit_profile(s.profile, s.control_volume);
+    s.band           = dem::detect_shear_band(s.profile, s.control_volume);
+    return s;
+  }
+} // namespace
+
+TEST(ShearOutput, ProfilePlotDataSkipsEmptyBins)
+{
+  std::istringstream  in(profile_plot_data(banded_summary()));
+  std::string         line;
+  std::vector<double> ys;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#')
+      ys.push_back(std::stod(line));
+  EXPECT_EQ(ys,
+            (std::vector<double>{0.5, 1.5, 2.5, 3.5, 5.5, 6.5, 7.5, 8.5, 9.5}));
+}
+
+TEST(ShearOutput, ProfilePlotIsRenderedAndNamesTheBand)
+{
+  if (std::system("gnuplot --version > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "gnuplot not installed";
+  const ShearSummary s = banded_summary();
+  ASSERT_TRUE(s.band.shear_band);
+  const fs::path png = scratch_dir() / "profile.png";
+  ASSERT_EQ(write_profile_plot(png, s, "test"), "");
+  EXPECT_EQ(read(png).substr(1, 3), "PNG");
+  EXPECT_NE(read(scratch_dir() / "profile.gp").find("SHEAR BAND"),
+            std::string::npos);
+  EXPECT_NE(write_profile_plot(scratch_dir() / "other_profile.png",
+                               s,
+                               "test",
+                               "/nonexistent/gnuplot"),
+            "");
+  EXPECT_FALSE(fs::exists(scratch_dir() / "other_profile.png"));
 }

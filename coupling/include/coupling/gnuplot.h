@@ -1,0 +1,22 @@
+#pragma once
+
+// Renders a PNG with gnuplot (Debian package gnuplot-nox, pngcairo
+// terminal) from a script next to it, atomically: gnuplot writes a
+// temporary file that is renamed onto the PNG, so a failed or interrupted
+// plot never leaves a broken picture. The script reads the output name from
+// the variable `outfile` (`gnuplot -e "outfile='x.png'" script.gp`), so a
+// user can re-render it by hand.
+
+#include <filesystem>
+#include <string>
+
+namespace cohflow::coupling
+{
+  /// Runs @p gnuplot on @p script from @p png's directory; its output goes
+  /// to <png stem>.log there. Throws std::runtime_error naming the log when
+  /// gnuplot fails or is not installed.
+  void
+  render_png(const std::filesystem::path &png,
+             const std::filesystem::path &script,
+             const std::string           &gnuplot = "gnuplot");
+} // namespace cohflow::coupling

@@ -1,0 +1,31 @@
+#include <coupling/gnuplot.h>
+#include <coupling/output_directory.h>
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace cohflow::coupling
+{
+  void
+  render_png(const std::filesystem::path &png,
+             const std::filesystem::path &script,
+             const std::string           &gnuplot)
+  {
+    const std::filesystem::path dir =
+      png.has_parent_path() ? png.parent_path() : ".";
+    auto log = png;
+    log.replace_extension(".log");
+    write_atomically(png, [&](const std::filesystem::path &temporary) {
+      const std::string command = "cd '" + dir.string() + "' && " + gnuplot +
+                                  " -e \"outfile='" +
+                                  temporary.filename().string() + "'\" '" +
+                                  std::filesystem::absolute(script).string() +
+                                  "' > '" + log.filename().string() + "' 2>&1";
+      if (std::system(command.c_str()) != 0 ||
+          !std::filesystem::exists(temporary))
+        throw std::runtime_error("gnuplot ('" + gnuplot +
+                                 "') failed or is not installed; see " +
+                                 log.string());
+    });
+  }
+} // namespace cohflow::coupling
