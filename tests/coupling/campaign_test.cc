@@ -93,10 +93,11 @@ TEST(Campaign, SeedsAndPendingCells)
   t.add_run(r);
   const auto p = pending_cells(t);
   EXPECT_EQ(p.size(), 19u);
-  // Handed out eta by eta, each from the largest I down.
+  // Handed out from the largest I down, every eta at each I.
   EXPECT_EQ(p.front().key, (CellKey{4, 0, 0}));
   EXPECT_EQ(p[1].key, (CellKey{4, 0, 1}));
-  EXPECT_EQ(p[2].key, (CellKey{3, 0, 0}));
+  EXPECT_EQ(p[2].key, (CellKey{4, 1, 0}));
+  EXPECT_EQ(p[4].key, (CellKey{3, 0, 0}));
   EXPECT_EQ(p.back().key, (CellKey{0, 1, 1}));
   EXPECT_TRUE(std::none_of(p.begin(), p.end(), [](const CellTask &c) {
     return c.key == CellKey{2, 1, 0};
