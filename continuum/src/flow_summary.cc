@@ -78,6 +78,7 @@ namespace cohflow::continuum
         << "  \"linear_solves\": " << linear_solves << ",\n"
         << "  \"linear_iterations\": " << linear_iterations << ",\n"
         << "  \"final_residual\": " << final_residual << ",\n"
+        << "  \"roundoff_floor\": " << roundoff_floor << ",\n"
         << "  \"ic_clamped_points\": " << ic_clamped_points << ",\n"
         << "  \"nonlinear_solve_time\": " << nonlinear_solve_time << ",\n"
         << "  \"linear_solve_time\": " << linear_solve_time << ",\n"

@@ -21,6 +21,7 @@
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/trilinos_index_access.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
@@ -41,6 +42,7 @@
 #include <ctime>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 namespace cohflow::continuum
@@ -257,6 +259,8 @@ namespace cohflow::continuum
                     double           lambda = 0);
     double
     residual(const MPIVector &u);
+    double
+    roundoff_floor() const;
     TrilinosWrappers::PreconditionAMG::AdditionalData
     amg_data() const;
     unsigned int
@@ -334,7 +338,9 @@ namespace cohflow::continuum
     double        load_norm          = 1;
     /// The last nonlinear_solve stopped because neither a Newton nor a
     /// Picard direction reduced ||R|| (rather than at its step budget).
-    bool         stagnated          = false;
+    bool stagnated = false;
+    /// ... or because |R|/|F| fell below roundoff_floor().
+    bool         at_roundoff_floor  = false;
     double       epsilon            = 0;
     unsigned int safeguarded_points = 0, clamped_points = 0;
 
@@ -591,15 +597,17 @@ namespace cohflow::continuum
                       const Tensor<1, dim> w0 = dual[index];
                       const Tensor<1, dim> dw =
                         (m0 - w0) + (grad_du[q] - w0 * (m0 * grad_du[q])) / gr0;
-                      // A damped step: the linearization did not predict
-                      // the residual, so its prediction of w is not used
-                      // either; w restarts from the trial state (a plain
-                      // Newton tangent next). Measured on the channel scene
-                      // (Newton steps per mesh): 11 7 10 10 9 9 with the
-                      // restart, 30 8 13 9 10 10 advancing w by lambda dw,
-                      // 27 6 10 9 9 8 by the full dw, 17 8 15 9 10 10 keeping
-                      // w0; plain Newton 7 8 10 10 10 36.
-                      w                 = lambda < 1 ? m : w0 + dw;
+                      // (u, w) move together along their joint Newton
+                      // direction, with the step length of the line search.
+                      // Measured (Newton steps on the final mesh, bench
+                      // channel r3-r6 / channel scene per mesh): 10 9 10 9 /
+                      // 30 8 13 9 10 10 like this; 10 11 10 18 / 11 7 10 10
+                      // 9 9 restarting w = m after a damped step; 10 9 9 9
+                      // / 27 6 10 9 9 8 (but 40-54 steps on all meshes)
+                      // with the full dw whatever the step; plain Newton
+                      // 11 12 11 11 (r6 only through the epsilon ladder) /
+                      // 7 8 10 10 10 36.
+                      w                 = w0 + lambda * dw;
                       const double norm = w.norm();
                       if (norm > 1)
                         w /= norm;
@@ -668,6 +676,45 @@ namespace cohflow::continuum
   ShearFlow::Implementation::residual(const MPIVector &u)
   {
     return assemble_system(u, Linearization::picard, false) / load_norm;
+  }
+
+  // The residual that the exact discrete solution U* would show once
+  // rounded to doubles, relative to ||F||: no iteration can be expected to
+  // get below it. Rounding changes U*_j by d_j, uniform in +-u |U*_j| (u =
+  // 2^-53, variance u^2 U_j^2 / 3), so R changes by K d with K the tangent
+  // at the solution and E||K d||^2 = (u^2/3) sum_ij K_ij^2 U_j^2. It is
+  // large where a plug's viscosity tau_y/epsilon multiplies velocities of
+  // O(u_s) on small cells: per DoF K_ij ~ eta while F_i ~ f h^2, so the
+  // floor grows as 4 per global refinement. Evaluated with the system
+  // matrix (the tangent at the current iterate) and the current iterate.
+  double
+  ShearFlow::Implementation::roundoff_floor() const
+  {
+    const double unit = std::numeric_limits<double>::epsilon() / 2;
+    // Epetra's local rows and columns (deal.II's row iterators copy a row
+    // per entry: minutes on 2.6e5 DoFs).
+    const Epetra_CrsMatrix &A = system_matrix.trilinos_matrix();
+    std::vector<double>     u_column(A.NumMyCols());
+    for (int c = 0; c < A.NumMyCols(); ++c)
+      u_column[c] = solution(TrilinosWrappers::global_index(A.ColMap(), c));
+    double sum = 0;
+    for (int row = 0; row < A.NumMyRows(); ++row)
+      {
+        if (constraints.is_constrained(
+              TrilinosWrappers::global_index(A.RowMap(), row)))
+          continue;
+        int     n       = 0;
+        double *values  = nullptr;
+        int    *columns = nullptr;
+        A.ExtractMyRowView(row, n, values, columns);
+        for (int k = 0; k < n; ++k)
+          {
+            const double e = values[k] * u_column[columns[k]];
+            sum += e * e;
+          }
+      }
+    sum = Utilities::MPI::sum(sum, comm);
+    return unit * std::sqrt(sum / 3) / load_norm;
   }
 
   TrilinosWrappers::PreconditionAMG::AdditionalData
@@ -865,6 +912,7 @@ namespace cohflow::continuum
     double             eta = eta_max, r_previous = r;
     unsigned int       newton = 0;
     stagnated                 = false;
+    at_roundoff_floor         = false;
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
       {
         const auto    mode = mode_of(k);
@@ -877,6 +925,20 @@ namespace cohflow::continuum
             system_safeguarded = safeguarded_points;
           }
         step.safeguarded = system_safeguarded;
+        // Near the tolerance: is it attainable at all? (cheap: one pass
+        // over the matrix).
+        if (r < 100 * tolerance)
+          {
+            summary.roundoff_floor = roundoff_floor();
+            if (r <= summary.roundoff_floor)
+              {
+                pcout << "    |R|/|F| = " << r
+                      << " is below the round-off floor "
+                      << summary.roundoff_floor << ": converged" << std::endl;
+                at_roundoff_floor = true;
+                break;
+              }
+          }
 
         double forcing = settings.linear_tolerance;
         if (settings.inexact_newton)
@@ -939,7 +1001,7 @@ namespace cohflow::continuum
     summary.newton_iterations_last_stage = newton;
     summary.final_residual               = r;
     ++summary.continuation_stages;
-    return r <= tolerance;
+    return r <= tolerance || at_roundoff_floor;
   }
 
   // The target epsilon first (from the current solution, after Picard
@@ -1460,6 +1522,14 @@ namespace cohflow::continuum
       summary.diagnosis +=
         "Newton did not reach |R|/|F| <= " + format_number(s.tolerance) +
         " (reached " + format_number(summary.final_residual) + "). ";
+    else if (summary.final_residual > s.tolerance)
+      summary.diagnosis +=
+        "converged to the round-off floor: |R|/|F| = " +
+        format_number(summary.final_residual) + " is above the tolerance " +
+        format_number(s.tolerance) +
+        " but below the residual of the exact discrete solution rounded to "
+        "doubles (" +
+        format_number(summary.roundoff_floor) + "). ";
     if (!summary.flowing)
       summary.diagnosis += "no flow: the stress is below the yield stress "
                            "through the whole layer (plug thicker than the "

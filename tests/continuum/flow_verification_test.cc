@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <vector>
 
 #include "flow_cases.h"
@@ -158,4 +159,36 @@ TEST(FlowVerification, PeriodicStripEqualsZeroFluxStrip)
               a.surface_velocity,
               1e-6 * a.surface_velocity);
   EXPECT_NEAR(b.reference_l2_error, a.reference_l2_error, 1e-6);
+}
+
+TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
+{
+  // The round-off floor of |R|/|F| (the residual of the exact discrete
+  // solution rounded to doubles, estimated from the tangent, the solution
+  // and the unit round-off) is set by the plug: K_ij ~ eta_plug =
+  // tau_y/epsilon against F_i ~ f h^2, so it grows by 4 per global
+  // refinement and by 10 per decade of 1/epsilon. On the default cohesive
+  // plane (2193 DoFs) it lies far below the tolerance (the criterion does
+  // not act there); at 263 425 DoFs it is 1.6e-7 (docs/flow.md).
+  auto       c                                = cohesive_plane_case(1.0);
+  const auto r3                               = c.run();
+  c.problem.discretization.global_refinements = 4;
+  const auto r4                               = c.run();
+  c.problem.discretization.global_refinements = 3;
+  c.problem.solver.regularization             = 1e-2;
+  const auto coarse_epsilon                   = c.run();
+  ASSERT_TRUE(r3.converged && r4.converged && coarse_epsilon.converged);
+  ASSERT_GT(r3.roundoff_floor, 0);
+  std::cout << "round-off floors: " << r3.roundoff_floor << " (r3), "
+            << r4.roundoff_floor << " (r4), " << coarse_epsilon.roundoff_floor
+            << " (r3, epsilon = 1e-2)" << std::endl;
+  // Measured 6.0e-10, 2.4e-9 and 6.0e-11.
+  EXPECT_LT(r3.roundoff_floor, 1e-2 * c.problem.solver.tolerance);
+  // 4 and 10 up to how the plug's viscosity varies over the few last
+  // iterates where the floor is evaluated and the plug edge moves by a
+  // cell: a factor 1.5 either way.
+  EXPECT_GT(r4.roundoff_floor / r3.roundoff_floor, 4 / 1.5);
+  EXPECT_LT(r4.roundoff_floor / r3.roundoff_floor, 4 * 1.5);
+  EXPECT_GT(r3.roundoff_floor / coarse_epsilon.roundoff_floor, 10 / 1.5);
+  EXPECT_LT(r3.roundoff_floor / coarse_epsilon.roundoff_floor, 10 * 1.5);
 }

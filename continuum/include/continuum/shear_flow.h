@@ -105,9 +105,8 @@ namespace cohflow::continuum
     /// Primal-dual (stress-velocity) Newton: the rank-one term of the
     /// tangent uses an independent direction iterate w (w |grad u|_reg =
     /// grad u at convergence, |w| <= 1, updated by its own linearization)
-    /// instead of grad u / |grad u|_reg (restarted from it after a damped
-    /// step). The same solution; robust where the stress saturates (mu(I)
-    /// at I >> I0). false: plain Newton.
+    /// instead of grad u / |grad u|_reg. The same solution; robust where
+    /// the stress saturates (mu(I) at I >> I0). false: plain Newton.
     bool primal_dual_newton = true;
   };
 
@@ -176,7 +175,11 @@ namespace cohflow::continuum
     unsigned int picard_iterations = 0, newton_iterations = 0;
     unsigned int newton_iterations_last_stage = 0;
     unsigned int linear_solves = 0, linear_iterations = 0;
-    double       final_residual    = 0;
+    double       final_residual = 0;
+    /// Round-off floor of |R|/|F| (roundoff_floor() in shear_flow.cc) at
+    /// the last step where it was estimated (|R|/|F| < 100 tolerance); 0
+    /// if never. A solve whose residual fell below it is converged.
+    double       roundoff_floor    = 0;
     unsigned int ic_clamped_points = 0;
 
     unsigned int continuation_stages = 0; ///< epsilon stages, all meshes
