@@ -55,10 +55,18 @@ namespace cohflow::apps
 
     // Prepares the output directory on rank 0 (the only writer). Returns an
     // empty string or the error message, identical on every rank.
+    /// The parameter texts a resume compares: what the run uses now and
+    /// the declared defaults (for parameters added since it started).
+    struct ParameterTexts
+    {
+      std::string used;
+      std::string defaults;
+    };
+
     std::string
     prepare_output(const std::filesystem::path &dir,
                    const DriverOptions         &options,
-                   const std::string           &used_parameters)
+                   const ParameterTexts        &texts)
     {
       std::string error;
       if (is_root())
@@ -66,12 +74,14 @@ namespace cohflow::apps
           {
             const coupling::OutputDirectory output(dir, policy(options));
             const auto used = output.file("parameters.prm");
-            if (options.resume && std::filesystem::exists(used) &&
-                read_file(used) != used_parameters)
-              error = "cannot resume in '" + dir.string() +
-                      "': the parameters differ from those the run started "
-                      "with (" +
-                      used.string() + ")";
+            if (options.resume && std::filesystem::exists(used))
+              if (const auto differences = parameter_differences(
+                    read_file(used), texts.used, texts.defaults);
+                  !differences.empty())
+                error = "cannot resume in '" + dir.string() +
+                        "': the parameters differ from those the run "
+                        "started with (" +
+                        used.string() + "): " + differences;
           }
         catch (const coupling::OutputError &e)
           {
@@ -131,8 +141,11 @@ namespace cohflow::apps
       options.output ?
         *options.output :
         std::filesystem::path("out") / options.parameter_file.stem();
-    const std::string used = parameters_text(prm);
-    if (const std::string error = prepare_output(dir, options, used);
+    dealii::ParameterHandler fresh;
+    verb.declare_parameters(fresh);
+    const ParameterTexts texts{parameters_text(prm), parameters_text(fresh)};
+    const std::string   &used = texts.used;
+    if (const std::string error = prepare_output(dir, options, texts);
         !error.empty())
       {
         report(error);

@@ -8,6 +8,7 @@
 #include <boost/property_tree/ptree.hpp>
 
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -218,5 +219,79 @@ namespace cohflow::apps
                                join(error.subsection) + "/" + error.entry;
     return ParameterFileError("error in parameter file " + where +
                               ": parameter '" + name + "': " + error.what());
+  }
+  namespace
+  {
+    std::string
+    trimmed(const std::string &s)
+    {
+      const auto first = s.find_first_not_of(" \t");
+      if (first == std::string::npos)
+        return "";
+      return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+    }
+
+    /// "Section/Name" -> value of a ShortPRM text.
+    std::map<std::string, std::string>
+    entries_of(const std::string &text)
+    {
+      std::map<std::string, std::string> entries;
+      std::vector<std::string>           path;
+      std::istringstream                 in(text);
+      std::string                        line;
+      while (std::getline(in, line))
+        {
+          line = trimmed(line);
+          if (line.rfind("subsection ", 0) == 0)
+            path.push_back(trimmed(line.substr(11)));
+          else if (line == "end" && !path.empty())
+            path.pop_back();
+          else if (line.rfind("set ", 0) == 0)
+            {
+              const auto eq = line.find('=');
+              if (eq == std::string::npos)
+                continue;
+              auto key = path;
+              key.push_back(trimmed(line.substr(4, eq - 4)));
+              entries[join(key)] = trimmed(line.substr(eq + 1));
+            }
+        }
+      return entries;
+    }
+  } // namespace
+
+  std::string
+  parameter_differences(const std::string &started,
+                        const std::string &now,
+                        const std::string &defaults,
+                        std::size_t        max_items)
+  {
+    const auto then = entries_of(started), current = entries_of(now),
+               fresh = entries_of(defaults);
+    std::vector<std::string> items;
+    for (const auto &[key, value] : current)
+      {
+        const auto old = then.find(key);
+        if (old == then.end())
+          {
+            const auto d = fresh.find(key);
+            if (d == fresh.end() || d->second != value)
+              items.push_back(key + ": not a parameter when the run started, " +
+                              value + " now");
+          }
+        else if (old->second != value)
+          items.push_back(key + ": " + old->second + " when the run started, " +
+                          value + " now");
+      }
+    for (const auto &[key, value] : then)
+      if (current.count(key) == 0)
+        items.push_back(key + ": " + value +
+                        " when the run started, no longer a parameter");
+    std::string out;
+    for (std::size_t k = 0; k < items.size() && k < max_items; ++k)
+      out += (out.empty() ? "" : "; ") + items[k];
+    if (items.size() > max_items)
+      out += "; ...";
+    return out;
   }
 } // namespace cohflow::apps

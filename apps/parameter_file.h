@@ -70,6 +70,19 @@ namespace cohflow::apps
   print_documented_parameters(const dealii::ParameterHandler &prm,
                               std::ostream                   &out);
 
+  /// How the parameters a run started with (@p started, the ShortPRM text
+  /// kept in its parameters.prm) differ from @p now, one "Section/Name:
+  /// X when the run started, Y now" item per difference (at most
+  /// @p max_items, then "..."), or "" when they agree. A parameter the code
+  /// gained since the run started agrees when it is at its default in
+  /// @p defaults (the ShortPRM text of a freshly declared handler): a
+  /// campaign stays resumable across code versions that add options.
+  std::string
+  parameter_differences(const std::string &started,
+                        const std::string &now,
+                        const std::string &defaults,
+                        std::size_t        max_items = 5);
+
   /// "a/b" for a subsection path.
   std::string
   join(const std::vector<std::string> &subsection);

@@ -283,7 +283,51 @@ TEST_F(DriverTest, ResumeRefusesChangedParameters)
                                  "end\n");
   EXPECT_EQ(drive_probe(changed, /*force=*/false, /*resume=*/true), 2);
   EXPECT_MESSAGE("the parameters differ");
+  EXPECT_MESSAGE("Sample/Number of disks: 200 when the run started, 300 now");
   EXPECT_EQ(verb.n_runs, 1);
+}
+
+namespace
+{
+  /// Removes the lines naming @p entry from @p file (rank 0; all wait).
+  void
+  forget_entry(const fs::path &file, const std::string &entry)
+  {
+    if (is_root())
+      {
+        std::ifstream in(file);
+        std::string   line, kept;
+        while (std::getline(in, line))
+          if (line.find(entry) == std::string::npos)
+            kept += line + "\n";
+        in.close();
+        std::ofstream(file) << kept;
+      }
+    barrier();
+  }
+} // namespace
+
+// A run started by a code version without `Maximum diameter`: its
+// parameters.prm lacks the entry. Resuming with the parameter at its
+// default is the same run; with another value it is not.
+TEST_F(DriverTest, ResumeAcceptsAParameterAddedSinceAtItsDefault)
+{
+  ASSERT_EQ(drive_probe(write_prm(good)), 0);
+  const fs::path used = dir / "out" / "parameters.prm";
+  forget_entry(used, "Maximum diameter");
+  EXPECT_EQ(drive_probe(write_prm(good), /*force=*/false, /*resume=*/true), 0)
+    << messages;
+  EXPECT_EQ(verb.n_runs, 2);
+
+  ASSERT_EQ(drive_probe(write_prm(good), /*force=*/true), 0);
+  forget_entry(used, "Maximum diameter");
+  const auto other = write_prm("subsection Sample\n"
+                               "  set Number of disks  = 200\n"
+                               "  set Maximum diameter = 5\n"
+                               "end\n");
+  EXPECT_EQ(drive_probe(other, /*force=*/false, /*resume=*/true), 2);
+  EXPECT_MESSAGE("Sample/Maximum diameter: not a parameter when the run "
+                 "started, 5 now");
 }
 
 TEST_F(DriverTest, PrintParametersDocumentsEveryEntry)
