@@ -913,6 +913,7 @@ namespace cohflow::continuum
     unsigned int       newton = 0;
     stagnated                 = false;
     at_roundoff_floor         = false;
+    summary.roundoff_floor    = 0; // of this mesh and stage only
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
       {
         const auto    mode = mode_of(k);
@@ -998,6 +999,9 @@ namespace cohflow::continuum
                     "")
               << std::endl;
       }
+    // Reported at the final state when its matrix is at hand.
+    if (system_ready && !at_roundoff_floor)
+      summary.roundoff_floor = roundoff_floor();
     summary.newton_iterations_last_stage = newton;
     summary.final_residual               = r;
     ++summary.continuation_stages;

@@ -176,9 +176,10 @@ namespace cohflow::continuum
     unsigned int newton_iterations_last_stage = 0;
     unsigned int linear_solves = 0, linear_iterations = 0;
     double       final_residual = 0;
-    /// Round-off floor of |R|/|F| (roundoff_floor() in shear_flow.cc) at
-    /// the last step where it was estimated (|R|/|F| < 100 tolerance); 0
-    /// if never. A solve whose residual fell below it is converged.
+    /// Round-off floor of |R|/|F| (roundoff_floor() in shear_flow.cc) of
+    /// the last solve, at its final state (0 if that state's matrix was not
+    /// assembled). Checked from |R|/|F| < 100 tolerance on: a solve whose
+    /// residual falls below it is converged.
     double       roundoff_floor    = 0;
     unsigned int ic_clamped_points = 0;
 
