@@ -222,15 +222,6 @@ namespace cohflow::apps
   }
   namespace
   {
-    std::string
-    trimmed(const std::string &s)
-    {
-      const auto first = s.find_first_not_of(" \t");
-      if (first == std::string::npos)
-        return "";
-      return s.substr(first, s.find_last_not_of(" \t") - first + 1);
-    }
-
     /// "Section/Name" -> value of a ShortPRM text.
     std::map<std::string, std::string>
     entries_of(const std::string &text)
@@ -241,9 +232,9 @@ namespace cohflow::apps
       std::string                        line;
       while (std::getline(in, line))
         {
-          line = trimmed(line);
+          line = trim(line);
           if (line.rfind("subsection ", 0) == 0)
-            path.push_back(trimmed(line.substr(11)));
+            path.push_back(trim(line.substr(11)));
           else if (line == "end" && !path.empty())
             path.pop_back();
           else if (line.rfind("set ", 0) == 0)
@@ -252,8 +243,8 @@ namespace cohflow::apps
               if (eq == std::string::npos)
                 continue;
               auto key = path;
-              key.push_back(trimmed(line.substr(4, eq - 4)));
-              entries[join(key)] = trimmed(line.substr(eq + 1));
+              key.push_back(trim(line.substr(4, eq - 4)));
+              entries[join(key)] = trim(line.substr(eq + 1));
             }
         }
       return entries;
