@@ -598,16 +598,22 @@ namespace cohflow::continuum
                       const Tensor<1, dim> dw =
                         (m0 - w0) + (grad_du[q] - w0 * (m0 * grad_du[q])) / gr0;
                       // (u, w) move together along their joint Newton
-                      // direction, with the step length of the line search.
-                      // Measured (Newton steps on the final mesh, bench
-                      // channel r3-r6 / channel scene per mesh): 10 9 10 9 /
-                      // 30 8 13 9 10 10 like this; 10 11 10 18 / 11 7 10 10
-                      // 9 9 restarting w = m after a damped step; 10 9 9 9
-                      // / 27 6 10 9 9 8 (but 40-54 steps on all meshes)
-                      // with the full dw whatever the step; plain Newton
-                      // 11 12 11 11 (r6 only through the epsilon ladder) /
-                      // 7 8 10 10 10 36.
-                      w                 = w0 + lambda * dw;
+                      // direction, with the step length of the line search,
+                      // unless the step was cut below 0.1 (four halvings
+                      // or more): then the linearization about (u0, w0)
+                      // failed and its prediction of w is dropped too; w
+                      // restarts at m (a plain tangent next). Measured
+                      // (Newton steps on the final mesh, bench channel
+                      // r3-r6 / channel scene per mesh / default scene):
+                      // 10 9 10 9 / 11 8 13 9 10 10 / 24, 11 like this;
+                      // without the restart 10 9 10 9 / 30 8 13 9 10 10 /
+                      // 36, 12; restarting after any damped step 10 11 10
+                      // 18 / 11 7 10 10 9 9 / 24, 12; with the full dw
+                      // whatever the step 10 9 9 9 / 27 6 10 9 9 8 (40-54
+                      // steps in all); plain Newton 11 12 11 11 (r6 only
+                      // through the epsilon ladder) / 7 8 10 10 10 36 / 26,
+                      // 11.
+                      w                 = lambda < 0.1 ? m : w0 + lambda * dw;
                       const double norm = w.norm();
                       if (norm > 1)
                         w /= norm;
