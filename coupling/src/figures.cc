@@ -55,7 +55,7 @@ namespace cohflow::coupling
       const double nu0 = get(p, "nu_max0"), eta0 = get(p, "eta0");
       std::ostringstream out;
       out << "# I_meas eta_target q/p std nu std c/(p eta) std Z std a_c std "
-             "Ic nu/nu_max std eta_meas\n";
+             "Ic nu/nu_max std eta_meas banded\n";
       for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
         {
           const double eta_t = t.adhesion_indices()[j];
@@ -83,11 +83,12 @@ namespace cohflow::coupling
                     << number(f.at(q).std);
               out << ' ' << number(cohesive_inertial_number(im, eta, alpha))
                   << ' ' << number(nu.mean / nmax) << ' '
-                  << number(nu.std / nmax) << ' ' << number(eta) << '\n';
+                  << number(nu.std / nmax) << ' ' << number(eta) << ' '
+                  << (pt.status == CellStatus::shear_band) << '\n';
             }
           if (!any) // keep the block numbering: one undefined row
             out << "NaN " << number(eta_t) << " NaN NaN NaN NaN NaN NaN NaN "
-                << "NaN NaN NaN NaN NaN NaN NaN\n";
+                << "NaN NaN NaN NaN NaN NaN NaN 0\n";
           out << "\n\n";
         }
       return out.str();
@@ -134,13 +135,22 @@ namespace cohflow::coupling
     }
 
     /// Per-eta points with error bars: x column, y column, std column.
+    /// Shear-banded cells (column 17; never fitted) as open circles.
     std::string
     points(int x, int y, int err, int first = 1)
     {
       std::ostringstream out;
-      out << "for [j=" << first << ":N] data index (j-1) using " << x << ":"
-          << y << ":" << err << " with yerrorbars pt 7 ps 1.2 lc j title "
-          << "label(j)";
+      const auto         use = [&](const char *keep) {
+        out << "for [j=" << first << ":N] data index (j-1) using " << x
+            << ":($17 " << keep << " 0 ? $" << y << " : 1/0):" << err
+            << " with yerrorbars ";
+      };
+      use("==");
+      out << "pt 7 ps 1.2 lc j title label(j), ";
+      use(">");
+      out << "pt 6 ps 1.2 lc j notitle, "
+          << "1/0 with points pt 6 ps 1.2 lc 'black' "
+          << "title 'open: shear band (not fitted)'";
       return out.str();
     }
 
