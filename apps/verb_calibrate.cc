@@ -19,9 +19,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "calibrate_parameters.h"
@@ -61,6 +64,55 @@ namespace cohflow::apps
       out << ", " << duration(r.wall_seconds);
       return out.str();
     }
+
+    /// Progress inside the running cells: the campaign's own line comes
+    /// only when a cell ends, and a slow cohesive cell runs for an hour.
+    /// At most one line a minute per cell: its strain and ETA.
+    class RunningCells
+    {
+    public:
+      RunningCells(std::ostream &out, std::vector<double> total_strains)
+        : out(out)
+        , totals(std::move(total_strains))
+      {}
+
+      void
+      report(const coupling::CellTask &task, double strain)
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        const auto                        now = Clock::now();
+        auto [it, first] = cells.try_emplace(task.key, Cell{now, now, strain});
+        Cell &c          = it->second;
+        if (first || seconds(c.last_line, now) < 60)
+          return;
+        c.last_line        = now;
+        const double total = totals[task.key.i_index];
+        const double rate  = (strain - c.strain0) / seconds(c.start, now);
+        out << "calibrate:   running I = " << task.inertial_number
+            << ", eta = " << task.adhesion_index << ": strain "
+            << std::setprecision(3) << strain << " of " << total << ", ETA "
+            << duration(rate > 0 ? (total - strain) / rate : 0) << std::endl;
+      }
+
+    private:
+      using Clock = std::chrono::steady_clock;
+      struct Cell
+      {
+        Clock::time_point start, last_line;
+        double            strain0;
+      };
+
+      static double
+      seconds(Clock::time_point a, Clock::time_point b)
+      {
+        return std::chrono::duration<double>(b - a).count();
+      }
+
+      std::ostream                     &out;
+      std::vector<double>               totals;
+      std::mutex                        mutex;
+      std::map<coupling::CellKey, Cell> cells;
+    };
 
     class Calibration
     {
@@ -245,6 +297,15 @@ namespace cohflow::apps
             setups.back().checkpoint_interval =
               parameters.shear.run.checkpoint_interval;
           }
+        std::vector<double> totals;
+        for (const auto &s : setups)
+          totals.push_back(s.cell.shear_strain);
+        RunningCells running(log(), totals);
+        if (!context.quiet && is_root())
+          for (auto &s : setups)
+            s.on_record = [&running](const coupling::CellTask &t, double e) {
+              running.report(t, e);
+            };
         return coupling::run_campaign(
           table,
           [&setups](const coupling::CellTask &task) {

@@ -689,7 +689,11 @@ namespace cohflow::coupling
       {
         cell.advance();
         if (recorder.after_step(cell, cell.snapshot()))
-          progress.after_record(cell, recorder);
+          {
+            progress.after_record(cell, recorder);
+            if (setup.on_record)
+              setup.on_record(task, cell.strain());
+          }
       }
     const ShearTimeSeries &series  = recorder.series();
     const ShearSummary     summary = summarize(series, setup.rules);

@@ -109,6 +109,9 @@ namespace cohflow::coupling
     /// run, so a campaign killed mid-cell loses at most one interval.
     std::filesystem::path checkpoint_directory;
     double                checkpoint_interval = 1; ///< strain; 0: none
+    /// Called after every record of a running cell, from its thread, with
+    /// the strain reached (progress lines); may be empty.
+    std::function<void(const CellTask &, double strain)> on_record;
   };
 
   /// The checkpoint file of @p key's cell (empty if @p setup keeps none).
