@@ -3,6 +3,7 @@
 // Progress output of long verbs.
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -10,6 +11,14 @@
 
 namespace cohflow::apps
 {
+  using Clock = std::chrono::steady_clock;
+
+  inline double
+  seconds_since(Clock::time_point start)
+  {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  }
+
   /// A duration for a progress line or an ETA: "42s", "3m07s", "2h05m".
   inline std::string
   duration(double seconds)

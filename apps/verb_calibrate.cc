@@ -19,7 +19,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -71,23 +70,22 @@ namespace cohflow::apps
     class RunningCells
     {
     public:
-      RunningCells(std::ostream &out, std::vector<double> total_strains)
+      explicit RunningCells(std::ostream &out)
         : out(out)
-        , totals(std::move(total_strains))
       {}
 
+      /// @p strain reached of the cell's @p total.
       void
-      report(const coupling::CellTask &task, double strain)
+      report(const coupling::CellTask &task, double strain, double total)
       {
         const std::lock_guard<std::mutex> lock(mutex);
-        const auto                        now = Clock::now();
-        auto [it, first] = cells.try_emplace(task.key, Cell{now, now, strain});
-        Cell &c          = it->second;
-        if (first || seconds(c.last_line, now) < 60)
+        auto [it, first] =
+          cells.try_emplace(task.key, Cell{Clock::now(), Clock::now(), strain});
+        Cell &c = it->second;
+        if (first || seconds_since(c.last_line) < 60)
           return;
-        c.last_line        = now;
-        const double total = totals[task.key.i_index];
-        const double rate  = (strain - c.strain0) / seconds(c.start, now);
+        c.last_line       = Clock::now();
+        const double rate = (strain - c.strain0) / seconds_since(c.start);
         out << "calibrate:   running I = " << task.inertial_number
             << ", eta = " << task.adhesion_index << ": strain "
             << std::setprecision(3) << strain << " of " << total << ", ETA "
@@ -95,21 +93,13 @@ namespace cohflow::apps
       }
 
     private:
-      using Clock = std::chrono::steady_clock;
       struct Cell
       {
         Clock::time_point start, last_line;
         double            strain0;
       };
 
-      static double
-      seconds(Clock::time_point a, Clock::time_point b)
-      {
-        return std::chrono::duration<double>(b - a).count();
-      }
-
       std::ostream                     &out;
-      std::vector<double>               totals;
       std::mutex                        mutex;
       std::map<coupling::CellKey, Cell> cells;
     };
@@ -297,14 +287,12 @@ namespace cohflow::apps
             setups.back().checkpoint_interval =
               parameters.shear.run.checkpoint_interval;
           }
-        std::vector<double> totals;
-        for (const auto &s : setups)
-          totals.push_back(s.cell.shear_strain);
-        RunningCells running(log(), totals);
+        RunningCells running(log());
         if (!context.quiet && is_root())
           for (auto &s : setups)
-            s.on_record = [&running](const coupling::CellTask &t, double e) {
-              running.report(t, e);
+            s.on_record = [&running, total = s.cell.shear_strain](
+                            const coupling::CellTask &t, double e) {
+              running.report(t, e, total);
             };
         return coupling::run_campaign(
           table,

@@ -36,13 +36,6 @@ namespace cohflow::apps
     constexpr const char *checkpoint_tag  = "cohflow shear checkpoint v1";
     constexpr const char *checkpoint_name = "checkpoint.bin";
 
-    using Clock = std::chrono::steady_clock;
-
-    double
-    seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
 
     /// CPU seconds of this (single-threaded) process: the one-core cost,
     /// whatever else the machine runs.
