@@ -18,6 +18,8 @@
 //         only on failure, Eisenstat-Walker, AMG reuse, grid sequencing,
 //         primal-dual Newton) and levelsN (N coarse meshes)
 // FILE    rows are appended to it (whitespace-separated, '#' header).
+//         The last columns: the final |R|/|F|, the round-off floor of the
+//         final state (docs/flow.md) and whether the residual is below it.
 //
 // Rows go to stdout too. Run it nice'd on a quiet machine. In
 // docs/performance.md the first table of the faster solver was run one case
@@ -121,7 +123,8 @@ main(int argc, char **argv)
                  "newton_last_stage stages amg_setups cg_iterations "
                  "nonlinear_s one_linear_s one_linear_cg ratio cpu_ratio cpu_s "
                  "l2_error "
-                 "converged nonlinear_cpu_s one_linear_cpu_s\n";
+                 "converged nonlinear_cpu_s one_linear_cpu_s final_residual "
+                 "roundoff_floor below_floor\n";
         }
       for (unsigned int r = r0; r <= r1; ++r)
         {
@@ -159,12 +162,16 @@ main(int argc, char **argv)
           const double cpu0  = cpu_seconds();
           const auto   s     = flow.run(output);
           const double cpu   = cpu_seconds() - cpu0;
-          char         row[512];
+          // Converged at the round-off floor rather than the tolerance
+          // (FlowSummary::roundoff_floor; 0 when it was not evaluated).
+          const bool below_floor =
+            s.roundoff_floor > 0 && s.final_residual <= s.roundoff_floor;
+          char row[512];
           std::snprintf(
             row,
             sizeof row,
             "%s %s %u %zu %u %u %u %u %u %u %.4g %.4g %u %.3g %.3g %.4g "
-            "%.3g %d %.4g %.4g\n",
+            "%.3g %d %.4g %.4g %.3g %.3g %d\n",
             name.c_str(),
             solver.c_str(),
             r,
@@ -184,7 +191,10 @@ main(int argc, char **argv)
             s.reference_l2_error,
             s.converged ? 1 : 0,
             s.final_nonlinear_solve_cpu_time,
-            s.one_linear_solve_cpu_time);
+            s.one_linear_solve_cpu_time,
+            s.final_residual,
+            s.roundoff_floor,
+            below_floor ? 1 : 0);
           std::cout << row << std::flush;
           if (file)
             file << row << std::flush;

@@ -890,7 +890,8 @@ namespace cohflow::continuum
     return false;
   }
 
-  // Picard steps, then Newton with a backtracking line search on ||R||.
+  // Picard steps (one also when the start is worse than u = 0), then Newton
+  // with a backtracking line search on ||R||.
   // Inexact Newton: the CG tolerance follows Eisenstat and Walker's choice
   // 2, eta_k = 0.9 (r_k / r_{k-1})^2 (safeguarded, at most 0.1), so that
   // the linear solves are only as accurate as the linearization is; it
@@ -907,11 +908,25 @@ namespace cohflow::continuum
     };
     // One pass: the residual and the first step's matrix (a plain Newton
     // tangent: the direction iterate starts from the state).
-    dual_reset   = true;
-    double r     = assemble_system(solution, mode_of(0), true) / load_norm;
+    dual_reset            = true;
+    const auto first_mode = mode_of(0);
+    double     r = assemble_system(solution, first_mode, true) / load_norm;
     dual_reset   = false;
-    system_ready = true;
-    system_mode  = mode_of(0);
+    // A start worse than u = 0 (||R|| > ||F||) gets one Picard step first
+    // (its matrix is assembled again below). Grid sequencing hands over such
+    // starts where the coarse mesh cannot place a plug edge or a corner
+    // layer: the interpolated coarse solution has |R|/|F| = 2.3 and 3.2 on
+    // the default scene's 585- and 2193-DoF meshes (the coarse Q2 solution
+    // shears cells that are plug on the finer mesh), 1.5-3.2 on every mesh
+    // of the mu(I) channel. From there a full Picard step (the secant
+    // viscosity, stiff where the tangent is soft) gives 0.07 and 0.10, where
+    // Newton took lambda = 1/16 and 1/32 (3.2 -> 2.3) first. Measured
+    // (docs/performance.md): final-mesh Newton steps 11 -> 9 on the default
+    // scene, 10 -> 7 on the channel at 7.4e4 DoFs.
+    if (picard_steps == 0 && r > 1)
+      picard_steps = 1;
+    system_ready                 = true;
+    system_mode                  = first_mode;
     system_safeguarded           = safeguarded_points;
     const unsigned int max_steps = picard_steps + max_newton_steps;
     constexpr double   eta_max = 0.1, gamma = 0.9;
