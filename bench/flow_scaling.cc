@@ -25,7 +25,7 @@
 // docs/performance.md the first table of the faster solver was run one case
 // and refinement at a time with this program (the shipped scenes with
 // `cohflow flow`); the time-vs-DoFs table and plot came from
-// scripts/flow_scaling (the channel's 1.2e6-DoF point was not completed).
+// scripts/flow_scaling (all points to 1.2e6 DoFs at e1da388).
 
 #include <deal.II/base/mpi.h>
 
