@@ -46,11 +46,20 @@ namespace cohflow::apps
     prm.declare_entry("Minimum diameter",
                       "1",
                       positive,
-                      "d_min. Diameters are uniform in area (2D volume) on "
-                      "[d_min, d_max]; the sample is rescaled so that its "
-                      "mean diameter is the unit of length, so only "
+                      "d_min. Diameters lie in [d_min, d_max] (see Size "
+                      "distribution); the sample is rescaled so that its "
+                      "number-mean diameter is the unit of length, so only "
                       "d_max/d_min matters (the paper: 10).");
     prm.declare_entry("Maximum diameter", "10", positive, "d_max >= d_min.");
+    prm.declare_entry(
+      "Size distribution",
+      dem::law_name(d.size_law),
+      Patterns::Selection("uniform area|uniform area fraction"),
+      "The two readings of the paper's 'uniform distribution of particle "
+      "volumes': 'uniform area' draws each disk's area uniformly (most "
+      "disks large, <d> = 6.7 d_min at d_max = 10 d_min); 'uniform area "
+      "fraction' gives every diameter interval the same total area "
+      "(number density ~ d^-2, most disks small, <d> = 2.6 d_min).");
     prm.declare_entry("Friction coefficient",
                       str(d.friction),
                       Patterns::Double(0, 10),
@@ -77,12 +86,13 @@ namespace cohflow::apps
                                      dem::ShearCellParameters &cell)
   {
     prm.enter_subsection("Sample");
-    cell.n_particles              = prm.get_integer("Number of particles");
-    d_min                         = prm.get_double("Minimum diameter");
-    d_max                         = prm.get_double("Maximum diameter");
-    cell.friction                 = prm.get_double("Friction coefficient");
-    cell.seed                     = prm.get_integer("Seed");
-    cell.width_over_height        = prm.get_double("Width over height");
+    cell.n_particles       = prm.get_integer("Number of particles");
+    d_min                  = prm.get_double("Minimum diameter");
+    d_max                  = prm.get_double("Maximum diameter");
+    cell.friction          = prm.get_double("Friction coefficient");
+    cell.seed              = prm.get_integer("Seed");
+    cell.size_law          = dem::law_from_name(prm.get("Size distribution"));
+    cell.width_over_height = prm.get_double("Width over height");
     cell.initial_packing_fraction = prm.get_double("Initial packing fraction");
     prm.leave_subsection();
     if (d_max < d_min)
@@ -403,10 +413,10 @@ namespace cohflow::apps
   double
   ShearParameters::estimated_height() const
   {
-    // Unit-mean diameters: <d^2> of the area-uniform law over <d>^2.
-    const dem::SizeDistribution psd{1.0, cell.size_ratio};
-    const double mean_d2 = 0.5 * (1 + cell.size_ratio * cell.size_ratio) /
-                           (psd.mean_diameter() * psd.mean_diameter());
+    // Unit-mean diameters: <d^2> / <d>^2 of the sample's law.
+    const dem::SizeDistribution psd{1.0, cell.size_ratio, cell.size_law};
+    const double                mean_d2 =
+      psd.mean_square_diameter() / (psd.mean_diameter() * psd.mean_diameter());
     const double area  = cell.n_particles * 0.25 * pi * mean_d2;
     const double width = std::sqrt(area / 0.8 * cell.width_over_height);
     return area / (0.8 * width);

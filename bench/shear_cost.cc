@@ -68,6 +68,14 @@ BENCHMARK(BM_ShearCost)
   ->Args({1000, 10, 10, 10, 0, 0, 1})
   ->Args({1000, 10, 10, 14, 0, 0, 1})
   ->Args({1000, 10, 10, 8, 0, 0, 1})
+  // Stronger over-relaxation (docs/performance.md, "Over-relaxation").
+  ->Args({1000, 100, 0, 16, 0, 0, 1})
+  ->Args({1000, 100, 0, 18, 0, 0, 1})
+  ->Args({1000, 100, 10, 16, 0, 0, 1})
+  ->Args({1000, 100, 10, 18, 0, 0, 1})
+  ->Args({1000, 10, 0, 16, 0, 0, 1})
+  ->Args({1000, 10, 10, 16, 0, 0, 1})
+  ->Args({1000, 10, 10, 18, 0, 0, 1})
   ->Iterations(5)
   ->Unit(benchmark::kSecond);
 

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -33,12 +35,14 @@ namespace cohflow::dem
       return (rng() >> 11) * 0x1.0p-53;
     }
 
+    /// The sample's law scaled to a unit number-mean diameter (the cell's
+    /// length unit).
     SizeDistribution
-    unit_mean_distribution(double size_ratio)
+    unit_mean_distribution(const ShearCellParameters &p)
     {
-      const SizeDistribution shape{1.0, size_ratio};
+      const SizeDistribution shape{1.0, p.size_ratio, p.size_law};
       const double           scale = 1 / shape.mean_diameter();
-      return {scale, size_ratio * scale};
+      return {scale, p.size_ratio * scale, p.size_law};
     }
 
     struct PlacedDisk
@@ -206,7 +210,7 @@ namespace cohflow::dem
   void
   ShearCell::generate_sample()
   {
-    const auto psd       = unit_mean_distribution(parameters_.size_ratio);
+    const auto psd       = unit_mean_distribution(parameters_);
     const auto diameters = psd.sample(parameters_.n_particles, rng_);
     particle_area_       = 0;
     for (const double d : diameters)
@@ -404,7 +408,7 @@ namespace cohflow::dem
   double
   ShearCell::d_min() const
   {
-    return unit_mean_distribution(parameters_.size_ratio).d_min;
+    return unit_mean_distribution(parameters_).d_min;
   }
 
   std::vector<std::string>
@@ -429,28 +433,121 @@ namespace cohflow::dem
 
   namespace
   {
-    const char *const checkpoint_tag = "cohflow::dem::ShearCell v2";
+    // v3 stores the physics a resumed run must share as named text fields
+    // (a field added later does not invalidate older checkpoints); v2 stored
+    // ShearCellParameters as raw bytes, of which only a leading block is
+    // read back (V2Head, the layout of 64812a7).
+    const char *const checkpoint_tag    = "cohflow::dem::ShearCell v3";
+    const char *const checkpoint_tag_v2 = "cohflow::dem::ShearCell v2";
+
+    struct V2Head
+    {
+      unsigned int  n_particles;
+      double        size_ratio, friction;
+      std::uint64_t seed;
+      double        width_over_height, initial_packing_fraction;
+      double        inertial_number, adhesion_index, top_wall_mass, time_step;
+    };
+
+    using Fields = std::vector<std::pair<std::string, std::string>>;
 
     /// The fields a resumed run must share with the one that wrote the
-    /// checkpoint.
-    void
-    check_same_physics(const ShearCellParameters &now,
-                       const ShearCellParameters &saved)
+    /// checkpoint, exactly (%.17g round-trips a double).
+    Fields
+    physics_fields(const ShearCellParameters &p)
     {
-      const auto same = [](const char *field, double a, double b) {
-        if (a != b)
-          throw std::runtime_error(
-            std::string("checkpoint was written with a different ") + field);
+      const auto text = [](double v) {
+        char buffer[32];
+        std::snprintf(buffer, sizeof buffer, "%.17g", v);
+        return std::string(buffer);
       };
-      same("n_particles", now.n_particles, saved.n_particles);
-      same("size_ratio", now.size_ratio, saved.size_ratio);
-      same("friction", now.friction, saved.friction);
-      same("seed", double(now.seed), double(saved.seed));
-      same("inertial_number", now.inertial_number, saved.inertial_number);
-      same("adhesion_index", now.adhesion_index, saved.adhesion_index);
-      same("top_wall_mass", now.top_wall_mass, saved.top_wall_mass);
-      same("time_step", now.time_step, saved.time_step);
-      same("width_over_height", now.width_over_height, saved.width_over_height);
+      return {{"n_particles", std::to_string(p.n_particles)},
+              {"size_ratio", text(p.size_ratio)},
+              {"size_distribution", law_name(p.size_law)},
+              {"friction", text(p.friction)},
+              {"seed", std::to_string(p.seed)},
+              {"inertial_number", text(p.inertial_number)},
+              {"adhesion_index", text(p.adhesion_index)},
+              {"top_wall_mass", text(p.top_wall_mass)},
+              {"time_step", text(p.time_step)},
+              {"width_over_height", text(p.width_over_height)}};
+    }
+
+    /// A field the checkpoint predates must be at its default here.
+    void
+    check_same_physics(const ShearCellParameters &now, const Fields &saved)
+    {
+      const Fields defaults = physics_fields(ShearCellParameters());
+      const Fields current  = physics_fields(now);
+      for (std::size_t f = 0; f < current.size(); ++f)
+        {
+          const auto &[name, value] = current[f];
+          const auto it =
+            std::find_if(saved.begin(), saved.end(), [&](const auto &s) {
+              return s.first == name;
+            });
+          const std::string &there =
+            it != saved.end() ? it->second : defaults[f].second;
+          if (value != there)
+            throw std::runtime_error(
+              "checkpoint was written with a different " + name + " (" + there +
+              (it == saved.end() ? ", the default" : "") + ", this run " +
+              value + ")");
+        }
+    }
+
+    Fields
+    read_v2_fields(std::istream &in)
+    {
+      std::uint32_t size = 0;
+      binary::read(in, size);
+      if (size < sizeof(V2Head) || size > 4096)
+        throw std::runtime_error("checkpoint: implausible v2 header");
+      std::vector<char> bytes(size);
+      in.read(bytes.data(), size);
+      if (!in)
+        throw std::runtime_error("checkpoint: unexpected end of data");
+      V2Head head;
+      std::memcpy(&head, bytes.data(), sizeof head);
+      ShearCellParameters p;
+      p.n_particles       = head.n_particles;
+      p.size_ratio        = head.size_ratio;
+      p.size_law          = SizeDistribution::Law::uniform_area;
+      p.friction          = head.friction;
+      p.seed              = head.seed;
+      p.width_over_height = head.width_over_height;
+      p.inertial_number   = head.inertial_number;
+      p.adhesion_index    = head.adhesion_index;
+      p.top_wall_mass     = head.top_wall_mass;
+      p.time_step         = head.time_step;
+      return physics_fields(p);
+    }
+
+    void
+    write_fields(std::ostream &out, const Fields &fields)
+    {
+      binary::write(out, static_cast<std::uint64_t>(fields.size()));
+      for (const auto &[name, value] : fields)
+        {
+          binary::write(out, name);
+          binary::write(out, value);
+        }
+    }
+
+    Fields
+    read_fields(std::istream &in)
+    {
+      std::uint64_t n = 0;
+      binary::read(in, n);
+      if (n > 1000)
+        throw std::runtime_error("checkpoint: implausible field count");
+      Fields fields(n);
+      for (auto &[name, value] : fields)
+        {
+          binary::read(in, name);
+          binary::read(in, value);
+        }
+      return fields;
     }
   } // namespace
 
@@ -460,7 +557,7 @@ namespace cohflow::dem
     if (!prepared_)
       throw std::logic_error("ShearCell::save_state before prepare()");
     binary::write_tag(out, checkpoint_tag);
-    binary::write_struct(out, parameters_);
+    write_fields(out, physics_fields(parameters_));
     std::ostringstream rng_text;
     rng_text << rng_;
     binary::write(out, rng_text.str());
@@ -480,10 +577,14 @@ namespace cohflow::dem
   void
   ShearCell::load_state(std::istream &in)
   {
-    binary::expect_tag(in, checkpoint_tag);
-    ShearCellParameters saved;
-    binary::read_struct(in, saved);
-    check_same_physics(parameters_, saved);
+    std::string tag;
+    binary::read(in, tag);
+    const bool v2 = tag == checkpoint_tag_v2;
+    if (!v2 && tag != checkpoint_tag)
+      throw std::runtime_error(std::string("checkpoint: expected section '") +
+                               checkpoint_tag + "', found '" +
+                               tag.substr(0, 40) + "'");
+    check_same_physics(parameters_, v2 ? read_v2_fields(in) : read_fields(in));
     std::string rng_text;
     binary::read(in, rng_text);
     std::istringstream(rng_text) >> rng_;

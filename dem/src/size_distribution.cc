@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 
 namespace cohflow::dem
 {
@@ -12,7 +13,18 @@ namespace cohflow::dem
     if (d_max == d_min)
       return d_min;
     const double a = d_min, b = d_max;
+    if (law == Law::uniform_area_fraction)
+      return std::log(b / a) / (1 / a - 1 / b);
     return 2.0 / 3.0 * (b * b * b - a * a * a) / (b * b - a * a);
+  }
+
+  double
+  SizeDistribution::mean_square_diameter() const
+  {
+    const double a = d_min, b = d_max;
+    if (law == Law::uniform_area_fraction && b != a)
+      return (b - a) / (1 / a - 1 / b); // = a b
+    return 0.5 * (a * a + b * b);
   }
 
   double
@@ -22,6 +34,8 @@ namespace cohflow::dem
     // uniform variate from the raw 64-bit output so that a seed gives the
     // same sample everywhere.
     const double u = (rng() >> 11) * 0x1.0p-53;
+    if (law == Law::uniform_area_fraction)
+      return 1 / (1 / d_min - u * (1 / d_min - 1 / d_max));
     return std::sqrt(d_min * d_min + u * (d_max * d_max - d_min * d_min));
   }
 
@@ -33,5 +47,25 @@ namespace cohflow::dem
       x = sample(rng);
     std::sort(d.begin(), d.end(), std::greater<>());
     return d;
+  }
+
+  std::string
+  law_name(SizeDistribution::Law law)
+  {
+    return law == SizeDistribution::Law::uniform_area_fraction ?
+             "uniform area fraction" :
+             "uniform area";
+  }
+
+  SizeDistribution::Law
+  law_from_name(const std::string &name)
+  {
+    for (const auto law : {SizeDistribution::Law::uniform_area,
+                           SizeDistribution::Law::uniform_area_fraction})
+      if (name == law_name(law))
+        return law;
+    throw std::invalid_argument("unknown size distribution '" + name +
+                                "' (known: uniform area, uniform area "
+                                "fraction)");
   }
 } // namespace cohflow::dem

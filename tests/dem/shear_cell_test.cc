@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <sstream>
+#include <string>
 
 using namespace cohflow::dem;
 
@@ -168,6 +170,73 @@ TEST(ShearCell, CheckpointOfOtherPhysicsIsRefused)
   EXPECT_THROW(wrong.load_state(checkpoint), std::runtime_error);
   std::stringstream garbage("not a checkpoint");
   EXPECT_THROW(ShearCell(tiny_cell()).load_state(garbage), std::runtime_error);
+}
+
+TEST(ShearCell, VersionTwoCheckpointResumesBitIdentically)
+{
+  // tests/dem/data/shear_cell_v2.checkpoint: tiny_cell() after prepare()
+  // and 100 steps, written by 64812a7 (raw-struct v2 format, before the size
+  // law existed). Reading it must recover the physics check and continue
+  // exactly as an uninterrupted run of today's code.
+  std::ifstream old(COHFLOW_SOURCE_DIR
+                    "/tests/dem/data/shear_cell_v2.checkpoint",
+                    std::ios::binary);
+  ASSERT_TRUE(old) << "fixture missing";
+  ShearCell resumed(tiny_cell());
+  resumed.load_state(old);
+  advance(resumed, 150);
+
+  ShearCell reference(tiny_cell());
+  reference.prepare();
+  advance(reference, 250);
+  expect_identical(reference.snapshot(), resumed.snapshot());
+
+  // The v2 physics check still refuses other physics, naming the field.
+  old.clear();
+  old.seekg(0);
+  auto other     = tiny_cell();
+  other.size_law = SizeDistribution::Law::uniform_area_fraction;
+  try
+    {
+      ShearCell(other).load_state(old);
+      FAIL() << "no exception";
+    }
+  catch (const std::runtime_error &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("size_distribution"),
+                std::string::npos)
+        << e.what();
+    }
+}
+
+TEST(ShearCell, AreaFractionLawGivesMostlySmallDisks)
+{
+  // P(d < <d>) is 0.68 for the area-fraction law and 0.44 for the
+  // area-uniform one at d_max = 10 d_min; with 250 disks the binomial std
+  // is 0.03, so 0.56 separates them by 4 std either way.
+  for (const auto law : {SizeDistribution::Law::uniform_area,
+                         SizeDistribution::Law::uniform_area_fraction})
+    {
+      auto p                = small_cell(0.0);
+      p.size_law            = law;
+      p.compaction_max_time = 1;
+      ShearCell cell(p);
+      cell.prepare();
+      const Snapshot s     = cell.snapshot();
+      std::size_t    small = 0, free = 0;
+      for (std::size_t d = 0; d < s.n_disks(); ++d)
+        if (!s.is_wall[d])
+          {
+            ++free;
+            small += 2 * s.radius[d] < 1.0; // the unit is the mean diameter
+          }
+      ASSERT_EQ(free, p.n_particles);
+      const double fraction = double(small) / free;
+      if (law == SizeDistribution::Law::uniform_area)
+        EXPECT_LT(fraction, 0.56);
+      else
+        EXPECT_GT(fraction, 0.56);
+    }
 }
 
 TEST(ShearCell, AdhesionOffEqualsZeroAdhesionThroughTheCohesivePath)

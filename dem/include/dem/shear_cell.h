@@ -15,6 +15,7 @@
 // f_c = 2 eta sigma_n sqrt(Ri Rj).
 
 #include <dem/contact_dynamics.h>
+#include <dem/size_distribution.h>
 #include <dem/snapshot.h>
 
 #include <cstdint>
@@ -31,10 +32,12 @@ namespace cohflow::dem
   struct ShearCellParameters
   {
     // --- sample
-    unsigned int  n_particles = 8000; ///< free disks (walls excluded)
-    double        size_ratio  = 10;   ///< d_max / d_min (>= 1)
-    double        friction    = 0.4;  ///< mu_s, also at wall contacts
-    std::uint64_t seed        = 1;    ///< generation RNG
+    unsigned int n_particles = 8000; ///< free disks (walls excluded)
+    double       size_ratio  = 10;   ///< d_max / d_min (>= 1)
+    /// Which reading of "uniform distribution of particle volumes".
+    SizeDistribution::Law size_law = SizeDistribution::Law::uniform_area;
+    double                friction = 0.4; ///< mu_s, also at wall contacts
+    std::uint64_t         seed     = 1;   ///< generation RNG
     /// Width / height of the dense cell; sets the periodic width from the
     /// particle area assuming a packing fraction of 0.8.
     double width_over_height = 1.0;

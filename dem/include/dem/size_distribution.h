@@ -1,24 +1,40 @@
 #pragma once
 
-// Polydisperse disk sizes as in the paper: diameters in [dmin, dmax] with a
-// uniform distribution of particle areas (2D volumes).
+// Polydisperse disk sizes: diameters in [dmin, dmax] under one of the two
+// readings of the paper's "uniform distribution of particle volumes".
 
 #include <random>
+#include <string>
 #include <vector>
 
 namespace cohflow::dem
 {
   struct SizeDistribution
   {
+    enum class Law
+    {
+      /// Each particle's area is uniform on [pi dmin^2/4, pi dmax^2/4]:
+      /// most particles are large (<d> = 6.7 dmin at dmax = 10 dmin).
+      uniform_area,
+      /// Equal total area per diameter interval (number density ~ d^-2),
+      /// the "uniform distribution by volume fraction" of Voivret et al.
+      /// (2007): most particles are small (<d> = 2.6 dmin at 10 dmin).
+      uniform_area_fraction
+    };
+
     double d_min = 1.0;
     double d_max = 10.0;
+    Law    law   = Law::uniform_area;
 
-    /// Mean diameter of the distribution (closed form):
-    /// <d> = (2/3) (dmax^3 - dmin^3) / (dmax^2 - dmin^2).
+    /// Number-mean diameter <d> (closed form).
     double
     mean_diameter() const;
 
-    /// Inverse-CDF sample: d = sqrt(dmin^2 + u (dmax^2 - dmin^2)).
+    /// Number-mean <d^2> (closed form).
+    double
+    mean_square_diameter() const;
+
+    /// Inverse-CDF sample from one uniform variate.
     double
     sample(std::mt19937_64 &rng) const;
 
@@ -27,4 +43,12 @@ namespace cohflow::dem
     std::vector<double>
     sample(std::size_t n, std::mt19937_64 &rng) const;
   };
+
+  /// "uniform area" / "uniform area fraction": the parameter-file names.
+  std::string
+  law_name(SizeDistribution::Law law);
+
+  /// Inverse of law_name(); throws std::invalid_argument listing the names.
+  SizeDistribution::Law
+  law_from_name(const std::string &name);
 } // namespace cohflow::dem
