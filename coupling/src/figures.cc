@@ -178,7 +178,9 @@ namespace cohflow::coupling
       std::vector<Figure> f;
       f.push_back(
         {"fig3a_q_over_p",
+         // The key at the bottom: q/p < mu1 stays empty.
          "set logscale x\nset xlabel 'I'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
+         "set key right bottom\n"
          "set title 'q/p vs I (error bars: std over records)'\nplot " +
            points(1, 3, 4) +
            (mu_ok ?
