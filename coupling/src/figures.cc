@@ -169,12 +169,22 @@ namespace cohflow::coupling
       std::string body;
     };
 
+    /// @p first_cohesive: 1-based index of the first eta > 0 in the
+    /// table's eta axis, 0 if it has none (a cohesionless campaign).
     std::vector<Figure>
-    figures(const std::map<std::string, double> &p)
+    figures(const std::map<std::string, double> &p, int first_cohesive)
     {
-      const bool          mu_ok  = std::isfinite(get(p, "mu1"));
-      const bool          coh_ok = std::isfinite(get(p, "k0"));
-      const bool          nu_ok  = std::isfinite(get(p, "nu_max0"));
+      const bool mu_ok  = std::isfinite(get(p, "mu1"));
+      const bool coh_ok = std::isfinite(get(p, "k0"));
+      const bool nu_ok  = std::isfinite(get(p, "nu_max0"));
+      // c/p of the cohesive rows against column x (I or Ic).
+      const auto cohesion_panel = [&](int x) {
+        if (first_cohesive == 0)
+          return unavailable("no c/p: the table has no cohesive cells");
+        if (!mu_ok)
+          return unavailable("no c/p: the mu(I) fit failed");
+        return "plot " + points(x, 7, 8, first_cohesive) + "\n";
+      };
       std::vector<Figure> f;
       f.push_back(
         {"fig3a_q_over_p",
@@ -198,8 +208,7 @@ namespace cohflow::coupling
                    "set logscale x\nset xlabel 'I'\nset ylabel 'c/(p "
                    "{/Symbol h})'\nset key right top\n"
                    "set title 'cohesion (P4, consistent form) vs I'\n" +
-                     (mu_ok ? "plot " + points(1, 7, 8, 2) + "\n" :
-                              unavailable("no c/p: the mu(I) fit failed"))});
+                     cohesion_panel(1)});
       f.push_back({"fig5_texture",
                    "set multiplot layout 1,2\nset logscale x\nset xlabel "
                    "'I'\nset key right top\nset ylabel 'Z'\nset title "
@@ -215,9 +224,9 @@ namespace cohflow::coupling
          "sprintf('collapse vs I_c = I/sqrt(1 + {/Symbol a h}), {/Symbol "
          "a} = %.3f', alpha)\nset logscale x\nset xlabel 'I_c'\n"
          "set key right top\nset ylabel 'c/(p {/Symbol h})'\n" +
-           (!mu_ok ?
-              unavailable("no c/p: the mu(I) fit failed") :
-              "plot " + points(13, 7, 8, 2) +
+           (!mu_ok || first_cohesive == 0 ?
+              cohesion_panel(13) :
+              "plot " + points(13, 7, 8, first_cohesive) +
                 (coh_ok ? ", cp(x, 1) with lines dt 2 lw 2 lc 'black' title "
                           "sprintf('eq. 8: k_0 = %.3f, {/Symbol b} = %.2f', "
                           "k0, beta)" :
@@ -263,7 +272,7 @@ namespace cohflow::coupling
   {
     static const std::vector<std::string> names = [] {
       std::vector<std::string> n;
-      for (const auto &f : figures({}))
+      for (const auto &f : figures({}, 0))
         n.push_back(f.name + ".png");
       return n;
     }();
@@ -282,7 +291,13 @@ namespace cohflow::coupling
         write_text_atomically(directory / data_name, figure_data(table, p));
         const std::string head = header(table, p);
         std::string       problems;
-        for (const auto &f : figures(p))
+        const auto       &etas = table.adhesion_indices();
+        const auto first = std::find_if(etas.begin(), etas.end(), [](double e) {
+          return e > 0;
+        });
+        const int  first_cohesive =
+          first == etas.end() ? 0 : int(first - etas.begin()) + 1;
+        for (const auto &f : figures(p, first_cohesive))
           try
             {
               render(directory, f.name, head + f.body, gnuplot);

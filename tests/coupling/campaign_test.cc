@@ -259,6 +259,21 @@ TEST(Campaign, FiguresOfACalibratedTable)
   EXPECT_NE(write_figures(t, dir, "false"), "");
 }
 
+TEST(Campaign, FiguresOfACohesionlessTable)
+{
+  // An eta = 0 campaign (data/scenes/studies/calibrate_area_fraction_eta0)
+  // has no c/p rows: the cohesion panels say so instead of failing in
+  // gnuplot (they did: "Non-numeric string", fig4 and fig6 not written).
+  MicroModel    m;
+  RheologyTable t({0.001, 0.01, 0.03, 0.1, 0.3}, {0}, 1);
+  run_campaign(t, runner(m), {});
+  calibrate(t);
+  const fs::path dir = scratch("figures_dry");
+  ASSERT_EQ(write_figures(t, dir), "");
+  for (const auto &name : figure_names())
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+}
+
 TEST(Campaign, AnUnwritableTableStopsTheCampaignCleanly)
 {
   MicroModel      m;
