@@ -54,7 +54,9 @@ namespace cohflow::apps
     prm.declare_entry(
       "Size distribution",
       dem::law_name(d.size_law),
-      Patterns::Selection("uniform area|uniform area fraction"),
+      Patterns::Selection(
+        dem::law_name(dem::SizeDistribution::Law::uniform_area) + "|" +
+        dem::law_name(dem::SizeDistribution::Law::uniform_area_fraction)),
       "The two readings of the paper's 'uniform distribution of particle "
       "volumes': 'uniform area' draws each disk's area uniformly (most "
       "disks large, <d> = 6.7 d_min at d_max = 10 d_min); 'uniform area "

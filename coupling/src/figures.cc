@@ -177,13 +177,13 @@ namespace cohflow::coupling
       const bool mu_ok  = std::isfinite(get(p, "mu1"));
       const bool coh_ok = std::isfinite(get(p, "k0"));
       const bool nu_ok  = std::isfinite(get(p, "nu_max0"));
-      // c/p of the cohesive rows against column x (I or Ic).
-      const auto cohesion_panel = [&](int x) {
+      // c/p of the cohesive rows against column x (I or Ic), then @p curves.
+      const auto cohesion_panel = [&](int x, const std::string &curves) {
         if (first_cohesive == 0)
           return unavailable("no c/p: the table has no cohesive cells");
         if (!mu_ok)
           return unavailable("no c/p: the mu(I) fit failed");
-        return "plot " + points(x, 7, 8, first_cohesive) + "\n";
+        return "plot " + points(x, 7, 8, first_cohesive) + curves + "\n";
       };
       std::vector<Figure> f;
       f.push_back(
@@ -208,7 +208,7 @@ namespace cohflow::coupling
                    "set logscale x\nset xlabel 'I'\nset ylabel 'c/(p "
                    "{/Symbol h})'\nset key right top\n"
                    "set title 'cohesion (P4, consistent form) vs I'\n" +
-                     cohesion_panel(1)});
+                     cohesion_panel(1, "")});
       f.push_back({"fig5_texture",
                    "set multiplot layout 1,2\nset logscale x\nset xlabel "
                    "'I'\nset key right top\nset ylabel 'Z'\nset title "
@@ -224,14 +224,12 @@ namespace cohflow::coupling
          "sprintf('collapse vs I_c = I/sqrt(1 + {/Symbol a h}), {/Symbol "
          "a} = %.3f', alpha)\nset logscale x\nset xlabel 'I_c'\n"
          "set key right top\nset ylabel 'c/(p {/Symbol h})'\n" +
-           (!mu_ok || first_cohesive == 0 ?
-              cohesion_panel(13) :
-              "plot " + points(13, 7, 8, first_cohesive) +
-                (coh_ok ? ", cp(x, 1) with lines dt 2 lw 2 lc 'black' title "
-                          "sprintf('eq. 8: k_0 = %.3f, {/Symbol b} = %.2f', "
-                          "k0, beta)" :
-                          "") +
-                "\n") +
+           cohesion_panel(13,
+                          coh_ok ?
+                            ", cp(x, 1) with lines dt 2 lw 2 lc 'black' title "
+                            "sprintf('eq. 8: k_0 = %.3f, {/Symbol b} = %.2f', "
+                            "k0, beta)" :
+                            "") +
            "set key left bottom\nset ylabel '{/Symbol n}/{/Symbol "
            "n}_{max}({/Symbol h})'\n" +
            (nu_ok ?
