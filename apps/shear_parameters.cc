@@ -193,8 +193,18 @@ namespace cohflow::apps
     prm.declare_entry("Adhesion gap tolerance",
                       str(d.adhesion_gap_tolerance),
                       Patterns::Double(0),
-                      "Adhesion acts on pairs whose mid-step gap is below "
-                      "this (\"at contact\").");
+                      "Gap in d of the Adhesion rule: pairs within it are "
+                      "\"at contact\" (gap tolerance) or a bond breaks "
+                      "beyond it (contact history).");
+    prm.declare_entry(
+      "Adhesion rule",
+      dem::adhesion_rule_name(d.adhesion_rule),
+      Patterns::Selection(
+        dem::adhesion_rule_name(dem::AdhesionRule::gap_tolerance) + "|" +
+        dem::adhesion_rule_name(dem::AdhesionRule::contact_history)),
+      "Which pairs may pull: every pair within the gap tolerance (open "
+      "pairs are captured; h-dependent, docs/performance.md), or pairs "
+      "bonded by a touch until their gap exceeds the tolerance.");
     prm.leave_subsection();
 
     prm.enter_subsection("Compaction");
@@ -244,6 +254,7 @@ namespace cohflow::apps
     cell.neighbour_margin       = prm.get_double("Neighbour margin");
     cell.contact_alert          = prm.get_double("Contact alert");
     cell.adhesion_gap_tolerance = prm.get_double("Adhesion gap tolerance");
+    cell.adhesion_rule = dem::adhesion_rule_from_name(prm.get("Adhesion rule"));
     prm.leave_subsection();
     if (cell.contact_alert >= cell.neighbour_margin)
       throw ParameterError({"Numerics"},

@@ -66,6 +66,7 @@ namespace cohflow::dem
     f(j);
     f(r_n);
     f(r_t);
+    f(bonded);
     f(order);
   }
 
@@ -256,14 +257,35 @@ namespace cohflow::dem
     gravity_    = g;
   }
 
+  std::string
+  adhesion_rule_name(AdhesionRule rule)
+  {
+    return rule == AdhesionRule::contact_history ? "contact history" :
+                                                   "gap tolerance";
+  }
+
+  AdhesionRule
+  adhesion_rule_from_name(const std::string &name)
+  {
+    for (const auto rule :
+         {AdhesionRule::gap_tolerance, AdhesionRule::contact_history})
+      if (name == adhesion_rule_name(rule))
+        return rule;
+    throw std::invalid_argument("unknown adhesion rule \"" + name +
+                                "\" (gap tolerance | contact history)");
+  }
+
   void
-  ContactDynamics::enable_adhesion(double chi, double gap_tolerance)
+  ContactDynamics::enable_adhesion(double       chi,
+                                   double       gap_tolerance,
+                                   AdhesionRule rule)
   {
     if (chi < 0 || gap_tolerance < 0)
       throw std::invalid_argument("enable_adhesion: chi and tolerance >= 0");
     adhesion_on_            = true;
     chi_                    = chi;
     adhesion_gap_tolerance_ = gap_tolerance;
+    adhesion_rule_          = rule;
   }
 
   std::vector<std::string>
@@ -278,7 +300,11 @@ namespace cohflow::dem
       {
         s.str("");
         s << "adhesion at contact: f_c = 2 pi chi sqrt(Ri Rj), chi = " << chi_
-          << ", gap tolerance " << adhesion_gap_tolerance_;
+          << ", rule: " << adhesion_rule_name(adhesion_rule_)
+          << (adhesion_rule_ == AdhesionRule::contact_history ?
+                ", break distance " :
+                ", gap tolerance ")
+          << adhesion_gap_tolerance_;
         effects.push_back(s.str());
       }
     if (gravity_on_)
@@ -406,6 +432,7 @@ namespace cohflow::dem
         next.j.push_back(p.j);
         next.r_n.push_back(kept ? pair_.r_n[old] : 0.0);
         next.r_t.push_back(kept ? pair_.r_t[old] : 0.0);
+        next.bonded.push_back(kept ? pair_.bonded[old] : 0);
       }
     pair_ = std::move(next);
     order_pairs();
@@ -540,6 +567,7 @@ namespace cohflow::dem
               settings_.contact_alert + h * closing_speed(a, b, dx, dy, dist))
           {
             pair_.r_n[p] = pair_.r_t[p] = 0; // no stale warm start later
+            pair_.bonded[p]             = 0;
             continue;
           }
         const double nx = dx / dist, ny = dy / dist;
@@ -563,7 +591,7 @@ namespace cohflow::dem
         contact_.r_t.push_back(pair_.r_t[p]);
         contact_.general.push_back(f.general);
         if constexpr (adhesion)
-          contact_.cohesion.push_back(gap <= adhesion_gap_tolerance_ ?
+          contact_.cohesion.push_back(adheres(gap, pair_.bonded[p]) ?
                                         fc_scale * std::sqrt(ri * rj) :
                                         0.0);
       }
@@ -714,13 +742,29 @@ namespace cohflow::dem
       }
   }
 
+  bool
+  ContactDynamics::adheres(double gap, bool bonded) const
+  {
+    if (gap > adhesion_gap_tolerance_)
+      return false;
+    return adhesion_rule_ == AdhesionRule::gap_tolerance || gap <= 0 || bonded;
+  }
+
   void
   ContactDynamics::store_impulses()
   {
+    const bool history =
+      adhesion_on_ && adhesion_rule_ == AdhesionRule::contact_history;
     for (std::size_t k = 0; k < n_contacts(); ++k)
       {
-        pair_.r_n[contact_.pair[k]] = contact_.r_n[k];
-        pair_.r_t[contact_.pair[k]] = contact_.r_t[k];
+        const auto p = contact_.pair[k];
+        pair_.r_n[p] = contact_.r_n[k];
+        pair_.r_t[p] = contact_.r_t[k];
+        // An active constraint (r_n > 0) leaves the pair touching at the
+        // end of the step; a pulling pair stays bonded until its gap
+        // exceeds the break distance (checked by adheres() next step).
+        if (history)
+          pair_.bonded[p] = contact_.cohesion[k] > 0 || contact_.r_n[k] > 0;
       }
   }
 
@@ -875,15 +919,24 @@ namespace cohflow::dem
 
   // ---------------------------------------------------------- checkpoint
 
+  // v4 added the adhesion rule and the pairs' bonds; v3 (gap-tolerance
+  // rule only, no bonds) is still read.
+  namespace
+  {
+    const char *const engine_tag    = "cohflow::dem::ContactDynamics v4";
+    const char *const engine_tag_v3 = "cohflow::dem::ContactDynamics v3";
+  } // namespace
+
   void
   ContactDynamics::save_state(std::ostream &out) const
   {
     auto &self = const_cast<ContactDynamics &>(*this);
-    binary::write_tag(out, "cohflow::dem::ContactDynamics v3");
+    binary::write_tag(out, engine_tag);
     binary::write_struct(out, settings_);
     binary::write(out, adhesion_on_);
     binary::write(out, chi_);
     binary::write(out, adhesion_gap_tolerance_);
+    binary::write(out, static_cast<std::uint32_t>(adhesion_rule_));
     binary::write(out, gravity_on_);
     binary::write(out, gravity_.x());
     binary::write(out, gravity_.y());
@@ -902,11 +955,21 @@ namespace cohflow::dem
   void
   ContactDynamics::load_state(std::istream &in)
   {
-    binary::expect_tag(in, "cohflow::dem::ContactDynamics v3");
+    const bool v3 =
+      binary::expect_tag_among(in, {engine_tag, engine_tag_v3}) == 1;
     binary::read_struct(in, settings_);
     binary::read(in, adhesion_on_);
     binary::read(in, chi_);
     binary::read(in, adhesion_gap_tolerance_);
+    adhesion_rule_ = AdhesionRule::gap_tolerance;
+    if (!v3)
+      {
+        std::uint32_t rule = 0;
+        binary::read(in, rule);
+        if (rule > static_cast<std::uint32_t>(AdhesionRule::contact_history))
+          throw std::runtime_error("checkpoint: unknown adhesion rule");
+        adhesion_rule_ = static_cast<AdhesionRule>(rule);
+      }
     binary::read(in, gravity_on_);
     double gx = 0, gy = 0;
     binary::read(in, gx);
@@ -919,7 +982,17 @@ namespace cohflow::dem
     const auto get = [&](auto &v) { binary::read(in, v); };
     body_.for_each(get);
     disk_.for_each(get);
-    pair_.for_each(get);
+    if (v3)
+      {
+        for (auto *v : {&pair_.i, &pair_.j})
+          get(*v);
+        for (auto *v : {&pair_.r_n, &pair_.r_t})
+          get(*v);
+        get(pair_.order);
+        pair_.bonded.assign(pair_.i.size(), 0);
+      }
+    else
+      pair_.for_each(get);
     contact_.for_each(get);
     binary::expect_tag(in, "end ContactDynamics");
   }

@@ -317,7 +317,9 @@ namespace cohflow::dem
     engine_.settings() = shear_settings(parameters_, width_);
     if (parameters_.adhesion_index > 0 ||
         parameters_.cohesive_path_without_adhesion)
-      engine_.enable_adhesion(chi(), parameters_.adhesion_gap_tolerance);
+      engine_.enable_adhesion(chi(),
+                              parameters_.adhesion_gap_tolerance,
+                              parameters_.adhesion_rule);
 
     const double h = height(), y0 = bottom_surface();
     wall_velocity_ = parameters_.inertial_number * h;
@@ -470,15 +472,30 @@ namespace cohflow::dem
               {"adhesion_index", text(p.adhesion_index)},
               {"top_wall_mass", text(p.top_wall_mass)},
               {"time_step", text(p.time_step)},
-              {"width_over_height", text(p.width_over_height)}};
+              {"width_over_height", text(p.width_over_height)},
+              {"adhesion_gap_tolerance", text(p.adhesion_gap_tolerance)},
+              {"adhesion_rule", adhesion_rule_name(p.adhesion_rule)}};
     }
 
-    /// A field the checkpoint predates must be at its default here.
+    /// What a checkpoint that predates a field ran with: the behaviour of
+    /// the code before the field existed (not today's default).
+    ShearCellParameters
+    parameters_before_fields_existed()
+    {
+      ShearCellParameters p;
+      p.size_law               = SizeDistribution::Law::uniform_area;
+      p.adhesion_gap_tolerance = 1e-4;
+      p.adhesion_rule          = AdhesionRule::gap_tolerance;
+      return p;
+    }
+
+    /// A field the checkpoint predates must have its old value here.
     void
     check_same_physics(const ShearCellParameters &now, const Fields &saved)
     {
-      const Fields defaults = physics_fields(ShearCellParameters());
-      const Fields current  = physics_fields(now);
+      const Fields defaults =
+        physics_fields(parameters_before_fields_existed());
+      const Fields current = physics_fields(now);
       for (std::size_t f = 0; f < current.size(); ++f)
         {
           const auto &[name, value] = current[f];
@@ -491,8 +508,8 @@ namespace cohflow::dem
           if (value != there)
             throw std::runtime_error(
               "checkpoint was written with a different " + name + " (" + there +
-              (it == saved.end() ? ", the default" : "") + ", this run " +
-              value + ")");
+              (it == saved.end() ? ", before the field existed" : "") +
+              ", this run " + value + ")");
         }
     }
 
@@ -509,17 +526,16 @@ namespace cohflow::dem
         throw std::runtime_error("checkpoint: unexpected end of data");
       V2Head head;
       std::memcpy(&head, bytes.data(), sizeof head);
-      ShearCellParameters p;
-      p.n_particles       = head.n_particles;
-      p.size_ratio        = head.size_ratio;
-      p.size_law          = SizeDistribution::Law::uniform_area;
-      p.friction          = head.friction;
-      p.seed              = head.seed;
-      p.width_over_height = head.width_over_height;
-      p.inertial_number   = head.inertial_number;
-      p.adhesion_index    = head.adhesion_index;
-      p.top_wall_mass     = head.top_wall_mass;
-      p.time_step         = head.time_step;
+      ShearCellParameters p = parameters_before_fields_existed();
+      p.n_particles         = head.n_particles;
+      p.size_ratio          = head.size_ratio;
+      p.friction            = head.friction;
+      p.seed                = head.seed;
+      p.width_over_height   = head.width_over_height;
+      p.inertial_number     = head.inertial_number;
+      p.adhesion_index      = head.adhesion_index;
+      p.top_wall_mass       = head.top_wall_mass;
+      p.time_step           = head.time_step;
       return physics_fields(p);
     }
 
@@ -577,13 +593,8 @@ namespace cohflow::dem
   void
   ShearCell::load_state(std::istream &in)
   {
-    std::string tag;
-    binary::read(in, tag);
-    const bool v2 = tag == checkpoint_tag_v2;
-    if (!v2 && tag != checkpoint_tag)
-      throw std::runtime_error(std::string("checkpoint: expected section '") +
-                               checkpoint_tag + "', found '" +
-                               tag.substr(0, 40) + "'");
+    const bool v2 =
+      binary::expect_tag_among(in, {checkpoint_tag, checkpoint_tag_v2}) == 1;
     check_same_physics(parameters_, v2 ? read_v2_fields(in) : read_fields(in));
     std::string rng_text;
     binary::read(in, rng_text);

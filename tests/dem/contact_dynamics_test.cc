@@ -78,47 +78,122 @@ namespace
 
 TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
 {
-  // f_c = 2 pi chi sqrt(R R) = pi chi = 1 for chi = 1/pi.
+  // f_c = 2 pi chi sqrt(R R) = pi chi = 1 for chi = 1/pi. Both rules: a
+  // touching pair is at contact for either.
+  for (const auto rule :
+       {AdhesionRule::gap_tolerance, AdhesionRule::contact_history})
+    for (const double pull : {0.9, 1.1})
+      {
+        SCOPED_TRACE(adhesion_rule_name(rule));
+        ContactDynamics engine(tight_settings());
+        engine.enable_adhesion(1 / pi, 1e-9, rule);
+        const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+        const auto b = engine.add_disk({1.0, 0.0}, 0.5, 1.0);
+        engine.set_external_force(a, {-pull, 0}, 0);
+        engine.set_external_force(b, {pull, 0}, 0);
+        engine.step();
+        const double m = engine.mass(a), h = 1e-3;
+        const double separation_rate =
+          engine.velocity(b).x() - engine.velocity(a).x();
+        if (pull < 1)
+          {
+            EXPECT_EQ(separation_rate, 0.0);
+            for (int s = 0; s < 200; ++s)
+              engine.step();
+            EXPECT_EQ(engine.position(b).x() - engine.position(a).x(), 1.0);
+            EXPECT_NEAR(engine.snapshot().contacts.at(0).f_n, -pull, 1e-12);
+          }
+        else
+          {
+            // First step: the bond gives at most f_c; relative velocity
+            // 2 h (F - f_c) / m (a few ulps).
+            EXPECT_NEAR(separation_rate, 2 * h * (pull - 1) / m, 1e-15);
+            for (int s = 0; s < 200; ++s)
+              engine.step();
+            // Once open the pair feels nothing: the relative velocity after
+            // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2 moves the
+            // gap by h (u_{k-1} + u_k) / 2 per step.
+            double expected = 0, u_previous = 0;
+            for (int k = 1; k <= 201; ++k)
+              {
+                const double u_k = 2 * h * (k * pull - 1) / m;
+                expected += 0.5 * h * (u_previous + u_k);
+                u_previous = u_k;
+              }
+            const double gap =
+              engine.position(b).x() - engine.position(a).x() - 1;
+            EXPECT_NEAR(gap, expected, 1e-9 * expected);
+          }
+      }
+}
+
+TEST(ContactDynamics, OnlyTheGapToleranceRuleCapturesAnOpenPair)
+{
+  // Two disks at rest, a gap of half the tolerance apart, no force: the
+  // gap-tolerance rule pulls them shut (the capture that makes its results
+  // depend on h); under contact history they never touched and stay put.
+  const double tolerance = 1e-3, gap = 0.5 * tolerance;
+  for (const auto rule :
+       {AdhesionRule::gap_tolerance, AdhesionRule::contact_history})
+    {
+      SCOPED_TRACE(adhesion_rule_name(rule));
+      ContactDynamics engine(tight_settings());
+      engine.enable_adhesion(1 / pi, tolerance, rule);
+      const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+      const auto b = engine.add_disk({1.0 + gap, 0.0}, 0.5, 1.0);
+      for (int s = 0; s < 100; ++s)
+        engine.step();
+      const double now = engine.position(b).x() - engine.position(a).x() - 1;
+      if (rule == AdhesionRule::gap_tolerance)
+        EXPECT_LT(now, 1e-12); // closed (anticipation stops it at contact)
+      else
+        {
+          EXPECT_EQ(engine.position(b).x(), 1.0 + gap);
+          EXPECT_EQ(engine.velocity(a).norm() + engine.velocity(b).norm(), 0.0);
+        }
+    }
+}
+
+TEST(ContactDynamics, ABondMadeByATouchHoldsUntilTheBreakDistance)
+{
+  // Disk b arrives at a resting disk a (e = 0: they move on together,
+  // overlapping by theta h u as Moreau-Jean does), then the two are pulled
+  // apart with 0.9 f_c: the touch bonded them, so the pull is resisted
+  // although the pair was open when the run began. With 1.1 f_c the bond
+  // breaks once the gap exceeds the break distance and never pulls again:
+  // the separation speed then grows by exactly 2 h F / m per step.
   for (const double pull : {0.9, 1.1})
     {
+      SCOPED_TRACE(pull);
       ContactDynamics engine(tight_settings());
-      engine.enable_adhesion(1 / pi, 1e-9);
+      engine.enable_adhesion(1 / pi, 1e-6, AdhesionRule::contact_history);
       const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
-      const auto b = engine.add_disk({1.0, 0.0}, 0.5, 1.0);
+      const auto b = engine.add_disk({1.01, 0.0}, 0.5, 1.0);
+      engine.set_velocity(b, {-1.0, 0.0}, 0.0);
+      for (int s = 0; s < 50; ++s)
+        engine.step();
+      const double u_closed = engine.velocity(b).x() - engine.velocity(a).x();
+      ASSERT_NEAR(u_closed, 0.0, 1e-14); // they met and move together
+      const double touching = engine.position(b).x() - engine.position(a).x();
       engine.set_external_force(a, {-pull, 0}, 0);
       engine.set_external_force(b, {pull, 0}, 0);
-      engine.step();
-      const double m = engine.mass(a), h = 1e-3;
-      const double separation_rate =
-        engine.velocity(b).x() - engine.velocity(a).x();
+      for (int s = 0; s < 200; ++s)
+        engine.step();
+      const double now = engine.position(b).x() - engine.position(a).x();
+      const double u   = engine.velocity(b).x() - engine.velocity(a).x();
       if (pull < 1)
         {
-          EXPECT_EQ(separation_rate, 0.0);
-          for (int s = 0; s < 200; ++s)
-            engine.step();
-          EXPECT_EQ(engine.position(b).x() - engine.position(a).x(), 1.0);
+          // Both disks drift at -1/2: positions round, the pair does not open.
+          EXPECT_NEAR(now, touching, 1e-12);
+          EXPECT_NEAR(u, 0.0, 1e-14);
           EXPECT_NEAR(engine.snapshot().contacts.at(0).f_n, -pull, 1e-12);
         }
       else
         {
-          // First step: the bond gives at most f_c; relative velocity
-          // 2 h (F - f_c) / m (a few ulps).
-          EXPECT_NEAR(separation_rate, 2 * h * (pull - 1) / m, 1e-15);
-          for (int s = 0; s < 200; ++s)
-            engine.step();
-          // Once open the pair feels nothing: the relative velocity after
-          // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2 moves the
-          // gap by h (u_{k-1} + u_k) / 2 per step.
-          double expected = 0, u_previous = 0;
-          for (int k = 1; k <= 201; ++k)
-            {
-              const double u_k = 2 * h * (k * pull - 1) / m;
-              expected += 0.5 * h * (u_previous + u_k);
-              u_previous = u_k;
-            }
-          const double gap =
-            engine.position(b).x() - engine.position(a).x() - 1;
-          EXPECT_NEAR(gap, expected, 1e-9 * expected);
+          EXPECT_GT(now - 1, 1e-3); // broke and kept separating
+          engine.step();
+          const double du = engine.velocity(b).x() - engine.velocity(a).x() - u;
+          EXPECT_NEAR(du, 2 * 1e-3 * pull / engine.mass(a), 1e-15);
         }
     }
 }

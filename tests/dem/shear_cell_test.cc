@@ -143,19 +143,28 @@ TEST(ShearCell, ShortShearRunsWithAndWithoutAdhesion)
 
 TEST(ShearCell, ResumedRunIsBitIdentical)
 {
-  ShearCell reference(tiny_cell());
-  reference.prepare();
-  advance(reference, 100);
-  std::stringstream checkpoint;
-  reference.save_state(checkpoint);
-  advance(reference, 150);
+  // Dry, and cohesive under contact history (the pairs' bonds are state).
+  auto cohesive           = tiny_cell();
+  cohesive.adhesion_index = 10;
+  cohesive.adhesion_rule  = AdhesionRule::contact_history;
+  for (const auto &parameters : {tiny_cell(), cohesive})
+    {
+      SCOPED_TRACE(parameters.adhesion_index);
+      ShearCell reference(parameters);
+      reference.prepare();
+      advance(reference, 100);
+      std::stringstream checkpoint;
+      reference.save_state(checkpoint);
+      advance(reference, 150);
 
-  ShearCell resumed(tiny_cell());
-  resumed.load_state(checkpoint);
-  advance(resumed, 150);
-  expect_identical(reference.snapshot(), resumed.snapshot());
-  EXPECT_EQ(reference.strain(), resumed.strain());
-  EXPECT_EQ(reference.summary().total_sweeps, resumed.summary().total_sweeps);
+      ShearCell resumed(parameters);
+      resumed.load_state(checkpoint);
+      advance(resumed, 150);
+      expect_identical(reference.snapshot(), resumed.snapshot());
+      EXPECT_EQ(reference.strain(), resumed.strain());
+      EXPECT_EQ(reference.summary().total_sweeps,
+                resumed.summary().total_sweeps);
+    }
 }
 
 TEST(ShearCell, CheckpointOfOtherPhysicsIsRefused)
@@ -170,6 +179,22 @@ TEST(ShearCell, CheckpointOfOtherPhysicsIsRefused)
   EXPECT_THROW(wrong.load_state(checkpoint), std::runtime_error);
   std::stringstream garbage("not a checkpoint");
   EXPECT_THROW(ShearCell(tiny_cell()).load_state(garbage), std::runtime_error);
+
+  // The adhesion rule is physics too: refused, naming it.
+  checkpoint.clear();
+  checkpoint.seekg(0);
+  auto history          = tiny_cell();
+  history.adhesion_rule = AdhesionRule::contact_history;
+  try
+    {
+      ShearCell(history).load_state(checkpoint);
+      FAIL() << "no exception";
+    }
+  catch (const std::runtime_error &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("adhesion_rule"), std::string::npos)
+        << e.what();
+    }
 }
 
 TEST(ShearCell, VersionTwoCheckpointResumesBitIdentically)

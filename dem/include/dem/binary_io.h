@@ -5,6 +5,7 @@
 // resumed run is bit-identical. Not a portable exchange format.
 
 #include <cstdint>
+#include <initializer_list>
 #include <istream>
 #include <ostream>
 #include <stdexcept>
@@ -99,13 +100,26 @@ namespace cohflow::dem::binary
     write(out, tag);
   }
 
-  inline void
-  expect_tag(std::istream &in, const std::string &tag)
+  /// Reads a tag that must be one of @p tags (the current version first,
+  /// then the older ones still read); returns its index.
+  inline std::size_t
+  expect_tag_among(std::istream &in, std::initializer_list<std::string> tags)
   {
     std::string found;
     read(in, found);
-    if (found != tag)
-      throw std::runtime_error("checkpoint: expected section '" + tag +
-                               "', found '" + found.substr(0, 40) + "'");
+    std::size_t index = 0;
+    for (const auto &tag : tags)
+      if (found == tag)
+        return index;
+      else
+        ++index;
+    throw std::runtime_error("checkpoint: expected section '" + *tags.begin() +
+                             "', found '" + found.substr(0, 40) + "'");
+  }
+
+  inline void
+  expect_tag(std::istream &in, const std::string &tag)
+  {
+    expect_tag_among(in, {tag});
   }
 } // namespace cohflow::dem::binary

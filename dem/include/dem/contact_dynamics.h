@@ -40,6 +40,29 @@ namespace cohflow::dem
     by_height = 1
   };
 
+  /// Which pairs may pull: the shifted Signorini graph (tension down to
+  /// -f_c) applies to a pair only while this rule calls it "at contact".
+  enum class AdhesionRule : unsigned int
+  {
+    /// Any pair whose mid-step gap is below the tolerance, open or not.
+    /// Open pairs within the tolerance are captured (pulled shut), so the
+    /// results depend on h (docs/performance.md, adhesion-range study).
+    gap_tolerance,
+    /// A pair bonds when it touches (gap <= 0, or it carried a compressive
+    /// impulse in the last step) and stays bonded until its gap exceeds
+    /// the tolerance (the break distance). Never-touched pairs never pull.
+    contact_history
+  };
+
+  /// "gap tolerance" or "contact history" (the parameter-file names).
+  std::string
+  adhesion_rule_name(AdhesionRule rule);
+
+  /// Inverse of adhesion_rule_name(); throws std::invalid_argument listing
+  /// the names.
+  AdhesionRule
+  adhesion_rule_from_name(const std::string &name);
+
   struct SolverSettings
   {
     double time_step = 1e-3;
@@ -180,11 +203,13 @@ namespace cohflow::dem
     void
     enable_gravity(const Eigen::Vector2d &g);
 
-    /// Turns adhesion on: f_c = 2 pi chi sqrt(R_i R_j) for contacts whose
-    /// mid-step gap is <= gap_tolerance. chi = 0 still runs the cohesive
-    /// path (that is what the bit-identity test compares).
+    /// Turns adhesion on: f_c = 2 pi chi sqrt(R_i R_j) for the contacts
+    /// @p rule calls "at contact" (with @p gap_tolerance). chi = 0 still
+    /// runs the cohesive path (that is what the bit-identity test compares).
     void
-    enable_adhesion(double chi, double gap_tolerance);
+    enable_adhesion(double       chi,
+                    double       gap_tolerance,
+                    AdhesionRule rule = AdhesionRule::gap_tolerance);
 
     /// One Moreau–Jean step.
     void
@@ -349,11 +374,13 @@ namespace cohflow::dem
       for_each(F &&f);
     };
 
-    /// Verlet pairs, sorted by (i, j); they carry the warm-start impulses.
+    /// Verlet pairs, sorted by (i, j); they carry the warm-start impulses
+    /// and, under AdhesionRule::contact_history, the bond.
     struct PairArrays
     {
       std::vector<std::uint32_t> i, j;
       std::vector<double>        r_n, r_t;
+      std::vector<std::uint8_t>  bonded;
       /// The pairs in sweep order (SolverSettings::sweep_order).
       std::vector<std::uint32_t> order;
 
@@ -443,6 +470,9 @@ namespace cohflow::dem
     template <bool adhesion, bool gravity>
     void
     step_with();
+    /// Whether a contact at mid-step @p gap pulls this step (adhesion on).
+    bool
+    adheres(double gap, bool bonded) const;
     void
     store_impulses();
     void
@@ -456,6 +486,7 @@ namespace cohflow::dem
     bool            adhesion_on_            = false;
     double          chi_                    = 0;
     double          adhesion_gap_tolerance_ = 0;
+    AdhesionRule    adhesion_rule_          = AdhesionRule::gap_tolerance;
     bool            gravity_on_             = false;
     Eigen::Vector2d gravity_{0, 0};
 

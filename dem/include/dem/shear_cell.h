@@ -64,9 +64,11 @@ namespace cohflow::dem
     SweepOrder sweep_order      = SweepOrder::by_height;
     double     neighbour_margin = 0.1;
     double     contact_alert    = 0.02;
-    /// A pair is "in contact" for adhesion when its mid-step gap is below
-    /// this; separated pairs feel nothing.
-    double adhesion_gap_tolerance = 1e-4;
+    /// Which pairs adhesion acts on (AdhesionRule), with this gap: the
+    /// capture range of the gap-tolerance rule, the break distance of the
+    /// contact-history rule.
+    double       adhesion_gap_tolerance = 1e-4;
+    AdhesionRule adhesion_rule          = AdhesionRule::gap_tolerance;
 
     // --- compaction under sigma_n (no shear)
     double       compaction_time_step  = 1e-2;
