@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +16,11 @@ namespace cohflow::dem
   {
     constexpr double theta = 0.5;
     constexpr double pi    = 3.14159265358979323846;
+    /// PairArrays::bond_gap of an unbonded pair, and of a pair whose bond
+    /// broke while it still overlapped (it may not bond again before it
+    /// opens or is pressed).
+    constexpr double unbonded = std::numeric_limits<double>::infinity();
+    constexpr double broken   = -std::numeric_limits<double>::infinity();
 
     double
     cross(double ax, double ay, double bx, double by)
@@ -66,7 +72,7 @@ namespace cohflow::dem
     f(j);
     f(r_n);
     f(r_t);
-    f(bonded);
+    f(bond_gap);
     f(order);
   }
 
@@ -432,7 +438,7 @@ namespace cohflow::dem
         next.j.push_back(p.j);
         next.r_n.push_back(kept ? pair_.r_n[old] : 0.0);
         next.r_t.push_back(kept ? pair_.r_t[old] : 0.0);
-        next.bonded.push_back(kept ? pair_.bonded[old] : 0);
+        next.bond_gap.push_back(kept ? pair_.bond_gap[old] : unbonded);
       }
     pair_ = std::move(next);
     order_pairs();
@@ -567,7 +573,7 @@ namespace cohflow::dem
               settings_.contact_alert + h * closing_speed(a, b, dx, dy, dist))
           {
             pair_.r_n[p] = pair_.r_t[p] = 0; // no stale warm start later
-            pair_.bonded[p]             = 0;
+            pair_.bond_gap[p]           = unbonded;
             continue;
           }
         const double nx = dx / dist, ny = dy / dist;
@@ -591,7 +597,7 @@ namespace cohflow::dem
         contact_.r_t.push_back(pair_.r_t[p]);
         contact_.general.push_back(f.general);
         if constexpr (adhesion)
-          contact_.cohesion.push_back(adheres(gap, pair_.bonded[p]) ?
+          contact_.cohesion.push_back(adheres(gap, pair_.bond_gap[p]) ?
                                         fc_scale * std::sqrt(ri * rj) :
                                         0.0);
       }
@@ -743,11 +749,13 @@ namespace cohflow::dem
   }
 
   bool
-  ContactDynamics::adheres(double gap, bool bonded) const
+  ContactDynamics::adheres(double gap, double bond_gap) const
   {
-    if (gap > adhesion_gap_tolerance_)
-      return false;
-    return adhesion_rule_ == AdhesionRule::gap_tolerance || gap <= 0 || bonded;
+    if (adhesion_rule_ == AdhesionRule::gap_tolerance)
+      return gap <= adhesion_gap_tolerance_;
+    if (bond_gap == unbonded)
+      return gap <= 0;                                // touching: bonds now
+    return gap <= bond_gap + adhesion_gap_tolerance_; // false once broken
   }
 
   void
@@ -760,12 +768,27 @@ namespace cohflow::dem
         const auto p = contact_.pair[k];
         pair_.r_n[p] = contact_.r_n[k];
         pair_.r_t[p] = contact_.r_t[k];
-        // An active constraint (r_n > 0) leaves the pair touching at the
-        // end of the step; a pulling pair stays bonded until its gap
-        // exceeds the break distance (checked by adheres() next step).
         if (history)
-          pair_.bonded[p] = contact_.cohesion[k] > 0 || contact_.r_n[k] > 0;
+          update_bond(pair_.bond_gap[p], contact_.gap[k], k);
       }
+  }
+
+  void
+  ContactDynamics::update_bond(double     &bond_gap,
+                               double      gap,
+                               std::size_t k) const
+  {
+    // A compressive impulse or a pull makes (or keeps) a bond; its smallest
+    // gap is the overlap of the collision that made it, and measuring the
+    // break from there keeps the adhesion range at the tolerance instead of
+    // that overlap, theta h u (docs/performance.md, adhesion rule study).
+    const bool pulled = contact_.cohesion[k] > 0;
+    if (contact_.r_n[k] > 0 || pulled)
+      bond_gap = std::min({bond_gap == broken ? 0.0 : bond_gap, gap, 0.0});
+    else if (bond_gap != unbonded && gap <= 0)
+      bond_gap = broken; // broke inside the overlap: no re-bonding there
+    else
+      bond_gap = unbonded;
   }
 
   void
@@ -989,7 +1012,7 @@ namespace cohflow::dem
         for (auto *v : {&pair_.r_n, &pair_.r_t})
           get(*v);
         get(pair_.order);
-        pair_.bonded.assign(pair_.i.size(), 0);
+        pair_.bond_gap.assign(pair_.i.size(), unbonded);
       }
     else
       pair_.for_each(get);

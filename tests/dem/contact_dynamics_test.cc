@@ -191,6 +191,16 @@ TEST(ContactDynamics, ABondMadeByATouchHoldsUntilTheBreakDistance)
       else
         {
           EXPECT_GT(now - 1, 1e-3); // broke and kept separating
+          // The bond pulled (with f_c on each disk) for t_bond of the 200
+          // steps: u = 2 (F T - f_c t_bond) / m. The break distance is the
+          // tolerance from the collision's overlap (5e-4 here), so t_bond
+          // is the time to open by 1e-6 under the net pull, sqrt(tol m /
+          // (F - f_c)) = 2.8e-3, give or take a step -- not the 0.063 it
+          // takes to cross the overlap as well.
+          const double m      = engine.mass(a);
+          const double t_bond = pull * 200 * 1e-3 - 0.5 * u * m;
+          EXPECT_GT(t_bond, 0);
+          EXPECT_LT(t_bond, std::sqrt(1e-6 * m / (pull - 1)) + 2e-3);
           engine.step();
           const double du = engine.velocity(b).x() - engine.velocity(a).x() - u;
           EXPECT_NEAR(du, 2 * 1e-3 * pull / engine.mass(a), 1e-15);

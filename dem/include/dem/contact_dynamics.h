@@ -48,9 +48,11 @@ namespace cohflow::dem
     /// Open pairs within the tolerance are captured (pulled shut), so the
     /// results depend on h (docs/performance.md, adhesion-range study).
     gap_tolerance,
-    /// A pair bonds when it touches (gap <= 0, or it carried a compressive
-    /// impulse in the last step) and stays bonded until its gap exceeds
-    /// the tolerance (the break distance). Never-touched pairs never pull.
+    /// A pair bonds when it carries a compressive impulse and stays bonded
+    /// until its gap exceeds the smallest gap of the bond (the overlap a
+    /// Moreau-Jean collision leaves, or 0) by the tolerance: the break
+    /// distance is the tolerance whatever the step. Never-touched pairs
+    /// never pull.
     contact_history
   };
 
@@ -380,7 +382,9 @@ namespace cohflow::dem
     {
       std::vector<std::uint32_t> i, j;
       std::vector<double>        r_n, r_t;
-      std::vector<std::uint8_t>  bonded;
+      /// Smallest mid-step gap since the bond formed (<= 0); +infinity for
+      /// an unbonded pair, -infinity for a bond broken inside the overlap.
+      std::vector<double> bond_gap;
       /// The pairs in sweep order (SolverSettings::sweep_order).
       std::vector<std::uint32_t> order;
 
@@ -470,11 +474,16 @@ namespace cohflow::dem
     template <bool adhesion, bool gravity>
     void
     step_with();
-    /// Whether a contact at mid-step @p gap pulls this step (adhesion on).
+    /// Whether a contact at mid-step @p gap pulls this step (adhesion on),
+    /// given its pair's bond_gap.
     bool
-    adheres(double gap, bool bonded) const;
+    adheres(double gap, double bond_gap) const;
     void
     store_impulses();
+    /// The contact-history state machine of one pair after the solve of
+    /// contact @p k at mid-step @p gap.
+    void
+    update_bond(double &bond_gap, double gap, std::size_t k) const;
     void
     finish_positions();
     double
