@@ -182,7 +182,9 @@ namespace cohflow::coupling
                     [](const auto &p) {
                       return std::isfinite(p.value) && std::isfinite(p.error);
                     });
-      result.ok = converged && finite && std::isfinite(result.chi_squared);
+      result.converged =
+        converged && finite && std::isfinite(result.chi_squared);
+      result.ok = result.converged;
       std::ostringstream out;
       out << (result.ok ? "converged" : "did not converge") << " (LM status "
           << int(info) << ", " << lm.nfev << " evaluations)";
@@ -198,6 +200,17 @@ namespace cohflow::coupling
           }
       result.message = out.str();
       return result;
+    }
+
+    /// Whether @p name is the only parameter the fit calls undetermined
+    /// (its error above its value) and nothing else went wrong.
+    bool
+    undetermined_only(const FitResult &fit, const std::string &name)
+    {
+      for (const auto &p : fit.parameters)
+        if (!(p.error < std::abs(p.value)) && p.name != name)
+          return false;
+      return fit.converged;
     }
 
     double
@@ -359,6 +372,18 @@ namespace cohflow::coupling
     if (result.parameters.empty()) // e.g. three points for three parameters
       return undetermined("joint fit: " + result.message);
     const double a_fit = result["alpha"].value;
+    // alpha >= 0 may be consistent with 0 (error above its value): that is
+    // a bound, not an undetermined parameter, as long as the data confine
+    // it to less than half of its search range; the law at the fitted
+    // alpha then describes the data and is usable.
+    if (!result.ok && result.converged && undetermined_only(result, "alpha") &&
+        a_fit >= 0 && result["alpha"].error < 0.5 * alpha_max)
+      {
+        result.ok      = true;
+        result.message = result.message.substr(0, result.message.find("; "));
+        result.message += "; alpha is consistent with 0 (1-sigma " +
+                          std::to_string(result["alpha"].error) + ")";
+      }
     if (!(a_fit >= 0 && a_fit <= alpha_max))
       return undetermined("the joint fit left the range");
     if (result.ok && (a_fit <= 1e-9 || a_fit >= alpha_max))

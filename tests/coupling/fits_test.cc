@@ -153,6 +153,39 @@ TEST(Fits, CollapseFindsAlpha)
     << a.value << " +- " << a.error;
 }
 
+TEST(Fits, CollapseAtAlphaZeroGivesAUsableLaw)
+{
+  // Data with no rescaling of I (alpha = 0) on the paper's grid: the
+  // estimate of alpha is then often below its error (consistent with 0,
+  // or on the bound 0 itself), which is a bound, not an undetermined
+  // parameter: the fit must be ok, give alpha within 3 sigma of 0 with a
+  // finite sigma, say so, and recover k0 and beta.
+  int consistent_with_zero = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed)
+    {
+      const auto points =
+        synthetic(etas, 0.005, seed, [](double i, double eta) {
+          return cohesion_law(k0, beta, i, eta);
+        });
+      const FitResult f = fit_cohesion_collapse(points, 1.0);
+      ASSERT_TRUE(f.ok) << "seed " << seed << ": " << f.message;
+      expect_recovered(f, "k0", k0);
+      expect_recovered(f, "beta", beta);
+      const auto &a = f["alpha"];
+      EXPECT_LT(a.value, 3 * a.error);
+      if (!(a.error < a.value))
+        {
+          ++consistent_with_zero;
+          EXPECT_GT(a.error, 0);
+          EXPECT_LT(a.error, 0.5);
+          EXPECT_NE(f.message.find("alpha is consistent with 0"),
+                    std::string::npos)
+            << f.message;
+        }
+    }
+  EXPECT_GT(consistent_with_zero, 0); // the case was exercised
+}
+
 TEST(Fits, CollapseErrorsMatchTheScatterOfTheEstimates)
 {
   // Noise 10x smaller keeps alpha away from its bound 0, where the

@@ -49,7 +49,8 @@ namespace cohflow::coupling
 
   struct FitResult
   {
-    bool                         ok = false;
+    bool ok = false; ///< converged, finite and every parameter determined
+    bool converged = false; ///< the minimizer converged to finite values
     std::string                  message;
     std::vector<FittedParameter> parameters;
     double                       chi_squared = 0;
