@@ -28,5 +28,6 @@ set logscale x
 set xlabel 'I'
 set ylabel 'q/p'
 set yrange [0:qpmax]
+set key right bottom
 set title 'q/p vs I (error bars: std over records)'
 plot for [j=1:N] data index (j-1) using 1:($17 == 0 ? $3 : 1/0):4 with yerrorbars pt 7 ps 1.2 lc j title label(j), for [j=1:N] data index (j-1) using 1:($17 > 0 ? $3 : 1/0):4 with yerrorbars pt 6 ps 1.2 lc j notitle, 1/0 with points pt 6 ps 1.2 lc 'black' title 'open: shear band (not fitted)', mu(x) with lines lw 2 lc 'black' title sprintf('{/Symbol m}(I): {/Symbol m}_1 = %.3f, {/Symbol m}_2 = %.3f, I_0 = %.3f', mu1, mu2, I0)
