@@ -1,5 +1,6 @@
 #include "flow_parameters.h"
 
+#include <coupling/fits.h>
 #include <coupling/rheology_tabulated.h>
 
 #include <cmath>
@@ -147,12 +148,13 @@ namespace cohflow::apps
                       Patterns::Double(0.5, 1),
                       "Ic is clamped to this value (< 1): eq. 8 diverges at "
                       "Ic = 1. Clamped points are counted in the summary.");
-    prm.declare_entry("Table file",
-                      "",
-                      Patterns::Anything(),
-                      "Model = DEM table: the cohflow rheology table (HDF5, "
-                      "docs/rheology_table.md), relative to the working "
-                      "directory.");
+    prm.declare_entry(
+      "Table file",
+      "",
+      Patterns::Anything(),
+      "Model = DEM table or DEM table fit: the cohflow rheology table (HDF5, "
+      "docs/rheology_table.md), relative to the working "
+      "directory.");
     prm.declare_entry(
       "Out of range",
       coupling::to_string(coupling::TableLawSettings().out_of_range),
@@ -347,6 +349,17 @@ namespace cohflow::apps
             dynamic_cast<const coupling::TabulatedRheology &>(*law);
           check_angles = t.has_fitted_law();
           c            = t.coefficients();
+        }
+      catch (const coupling::TableError &e)
+        {
+          throw ParameterError({"Rheology"}, "Table file", e.what());
+        }
+    if (rheology.model == "DEM table fit")
+      try
+        {
+          coupling::create_rheology(rheology.model, rheology_parameters());
+          c = coupling::fitted_coefficients(
+            coupling::read_table(rheology.table.file));
         }
       catch (const coupling::TableError &e)
         {

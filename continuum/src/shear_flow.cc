@@ -1406,7 +1406,7 @@ namespace cohflow::continuum
        << "set grid\n"
        << (chute ? "set key center center\n" : "set key left top\n")
        << "set title '" << scene_name(summary.scene) << ", " << summary.rheology
-       << "'\n";
+       << "' noenhanced\n"; // file names carry underscores
     const std::string fe_cols  = chute ? "1:2" : "2:1";
     const std::string ref_cols = chute ? "1:3" : "3:1";
     gp << (chute ? "set xlabel 'x [m]'\nset ylabel 'u [m/s]'\n" :

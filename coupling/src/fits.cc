@@ -479,7 +479,8 @@ namespace cohflow::coupling
         return eta == 0;
       }));
     fits.push_back(mu.summary("mu_of_I"));
-    double alpha = 0;
+    double alpha    = 0;
+    bool   collapse = false;
     // c/p needs the mu(I) curve over the data, not determined parameters:
     // a converged fit with finite parameters serves.
     const bool mu_curve =
@@ -497,6 +498,7 @@ namespace cohflow::coupling
                                           [](double eta) { return eta > 0; }),
                                 options.alpha_max);
         fits.push_back(coh.summary("cohesion"));
+        collapse = coh.ok;
         if (coh.ok)
           alpha = coh["alpha"].value;
       }
@@ -507,7 +509,8 @@ namespace cohflow::coupling
                                                   options,
                                                   [](double) { return true; }),
                                         alpha);
-    nu.message += alpha > 0 ? "" : " (with alpha = 0: no collapse fit)";
+    nu.message += collapse ? " (at the collapse's alpha)" :
+                             " (with alpha = 0: no collapse fit)";
     fits.push_back(nu.summary("packing_fraction"));
     table.set_fits(fits);
     return fits;

@@ -1,9 +1,11 @@
+#include <coupling/fits.h>
 #include <coupling/rheology_registry.h>
 #include <coupling/rheology_tabulated.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
 
 namespace cohflow::coupling
 {
@@ -100,12 +102,18 @@ namespace cohflow::coupling
     class CohesiveMuI : public MuI
     {
     public:
-      using MuI::MuI;
+      /// @p label names where the coefficients came from (the summary and
+      /// the plots say it).
+      explicit CohesiveMuI(const RheologyParameters &prm,
+                           std::string               label = "cohesive mu(I)")
+        : MuI(prm)
+        , label(std::move(label))
+      {}
 
       std::string
       name() const override
       {
-        return "cohesive mu(I)";
+        return label;
       }
 
       bool
@@ -145,7 +153,36 @@ namespace cohflow::coupling
         s.dtau_dI += dc * cphi - s.cohesion * mu / cphi * dmu;
         return s;
       }
+
+    private:
+      std::string label;
     };
+
+    /// "DEM table fit": the law above with the table's fitted coefficients.
+    std::unique_ptr<Rheology>
+    make_fitted_table_rheology(const RheologyParameters &parameters)
+    {
+      const auto &file = parameters.table.file;
+      if (file.empty())
+        throw TableError("the 'DEM table fit' law needs a table file "
+                         "(subsection Rheology, 'Table file')");
+      const RheologyTable table  = read_table(file); // names the file
+      RheologyParameters  fitted = parameters;
+      try
+        {
+          fitted.coefficients = fitted_coefficients(table);
+        }
+      catch (const TableError &e)
+        {
+          throw TableError("rheology table '" + file.string() +
+                           "': " + e.what());
+        }
+      fitted.coefficients.max_cohesive_inertial_number =
+        parameters.coefficients.max_cohesive_inertial_number;
+      return std::make_unique<CohesiveMuI>(fitted,
+                                           "cohesive mu(I) fitted in " +
+                                             file.string());
+    }
 
     struct Entry
     {
@@ -181,6 +218,12 @@ namespace cohflow::coupling
                      "eta, 'Out of range' policy, coverage and standard error "
                      "in the summary)",
                      make_tabulated_rheology});
+        e.push_back({"DEM table fit",
+                     "the closed-form cohesive law (paper eqs. 4, 6-8) with "
+                     "the coefficients fitted into a cohflow rheology table "
+                     "('Table file'; refused if its fits are missing or "
+                     "failed)",
+                     make_fitted_table_rheology});
         return e;
       }();
       return entries;

@@ -468,6 +468,53 @@ TEST(TabulatedRheology, RegistryReadsTheTableFileAndNamesBadFiles)
   EXPECT_THROW(create_rheology("DEM table", prm), TableError);
 }
 
+// "DEM table fit" is the closed-form cohesive law with the table's fitted
+// coefficients: with a table whose fits are known (closed_form_table writes
+// its generating coefficients as the fits) it must equal "cohesive mu(I)"
+// with those coefficients to the last bit, and refuse a table without fits
+// naming the file.
+TEST(TabulatedRheology, FittedLawOfATableIsTheClosedFormWithItsCoefficients)
+{
+  RheologyCoefficients c;
+  c.mu1 = 0.25, c.mu2 = 0.6, c.I0 = 0.1, c.k0 = 0.03, c.beta = 3, c.alpha = 0;
+  const auto path = cohflow::testing::scratch_file("tabulated", "fitted.h5");
+  write_table(path,
+              closed_form_table(
+                c, spaced(1e-3, 0.5, 5, true), spaced(0, 20, 3, false), 0.01));
+  const auto fitted =
+    create_rheology("DEM table fit",
+                    {grains(), {}, {path, OutOfRangePolicy::clamp}});
+  const auto direct = create_rheology("cohesive mu(I)", {grains(), c, {}});
+  EXPECT_NE(fitted->name().find(path.string()), std::string::npos);
+  EXPECT_TRUE(fitted->cohesive());
+  for (const double I : {1e-4, 0.01, 0.3, 2.0})
+    for (const double eta : {0.5, 5.0, 40.0})
+      {
+        const double p = pressure_for_eta(eta);
+        const auto   a = fitted->at_inertial_number(I, p);
+        const auto   b = direct->at_inertial_number(I, p);
+        EXPECT_EQ(a.shear_stress, b.shear_stress) << I << " " << eta;
+        EXPECT_EQ(a.dtau_dI, b.dtau_dI) << I << " " << eta;
+      }
+
+  RheologyTable no_fits(spaced(1e-3, 0.5, 5, true), {0, 10}, 1);
+  const auto    bare = cohflow::testing::scratch_file("tabulated", "bare.h5");
+  write_table(bare, no_fits);
+  try
+    {
+      create_rheology("DEM table fit",
+                      {grains(), {}, {bare, OutOfRangePolicy::clamp}});
+      FAIL() << "no exception";
+    }
+  catch (const TableError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("bare.h5"), std::string::npos)
+        << e.what();
+    }
+  EXPECT_THROW(create_rheology("DEM table fit", {grains(), {}, {}}),
+               TableError);
+}
+
 // Diagnostics are not queries: the flow-curve scan and the semi-analytic
 // reference leave the count alone (coverage describes what a solver asked),
 // nested pauses included.

@@ -6,7 +6,9 @@ find_program(NUMDIFF numdiff REQUIRED)
 # cohflow_regression(name VERB v PRM file [RANKS n] [ABS a] [REL r]
 #                    [EXPECT_ERROR regex] [LABELS l...])
 function(cohflow_regression name)
-  cmake_parse_arguments(R "" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR" "LABELS" ${ARGN})
+  # FROM_SOURCE_DIR: run in the repository root, as the README does (scenes
+  # that name data files by relative path).
+  cmake_parse_arguments(R "FROM_SOURCE_DIR" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR" "LABELS" ${ARGN})
   if(NOT R_RANKS)
     set(R_RANKS 1)
   endif()
@@ -21,6 +23,9 @@ function(cohflow_regression name)
     -DRANKS=${R_RANKS} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
     -DNUMDIFF=${NUMDIFF} -DABS=${R_ABS} -DREL=${R_REL}
     -DEXPECTED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/expected/${name})
+  if(R_FROM_SOURCE_DIR)
+    list(APPEND args -DWORKDIR=${PROJECT_SOURCE_DIR})
+  endif()
   if(DEFINED R_EXPECT_ERROR)
     list(APPEND args "-DEXPECT_ERROR=${R_EXPECT_ERROR}")
   endif()

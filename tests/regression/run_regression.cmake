@@ -11,7 +11,10 @@ if(RANKS GREATER 1)
   # machine that may report fewer slots need --oversubscribe.
   set(command ${MPIEXEC} --allow-run-as-root --oversubscribe -np ${RANKS} ${command})
 endif()
-execute_process(COMMAND ${command}
+if(NOT DEFINED WORKDIR)
+  set(WORKDIR ${CMAKE_CURRENT_BINARY_DIR})
+endif()
+execute_process(COMMAND ${command} WORKING_DIRECTORY ${WORKDIR}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 
 if(DEFINED EXPECT_ERROR)

@@ -11,3 +11,6 @@ cohflow_regression(flow_wide_chute VERB flow
 cohflow_regression(flow_missing_table VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_missing_table.prm
   EXPECT_ERROR "flow_missing_table.prm:5: parameter 'Rheology/Table file': rheology table 'no/such/table.h5' does not exist")
+cohflow_regression(flow_fit_without_cohesion VERB flow FROM_SOURCE_DIR
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_fit_without_cohesion.prm
+  EXPECT_ERROR "flow_fit_without_cohesion.prm:5: parameter 'Rheology/Table file': rheology table 'data/rheology/area_fraction_np1000_eta0/table.h5': the 'cohesion' fit of the table failed: no eta > 0 points")
