@@ -113,17 +113,37 @@ namespace cohflow::coupling
       for (const char *name :
            {"mu1", "mu2", "I0", "k0", "beta", "alpha", "nu_max0", "eta0"})
         out << name << " = " << number(get(p, name)) << "\n";
-      // The q/p axis follows the means: one noisy cell's std over records
-      // (p near 0 in a small fast cell) must not flatten the figure.
-      double qp_max = 0;
+      // The q/p axis follows the means of the homogeneous cells: one noisy
+      // cell's std over records (p near 0 in a small fast cell) or a banded
+      // cell far above the flow curve must not flatten the figure; banded
+      // cells above the axis are counted on it instead.
+      double              qp_max = 0;
+      std::vector<double> banded;
       for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
         for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
           {
-            const double q = t.point(i, j).fields.at("q_over_p").mean;
-            if (std::isfinite(q))
+            const auto   pt = t.point(i, j);
+            const double q  = pt.fields.at("q_over_p").mean;
+            if (!std::isfinite(q))
+              continue;
+            if (pt.status == CellStatus::shear_band)
+              banded.push_back(q);
+            else
               qp_max = std::max(qp_max, q);
           }
-      out << "qpmax = " << number(qp_max > 0 ? 1.25 * qp_max : 1.0) << "\n";
+      if (qp_max == 0) // only banded cells: they set the axis
+        for (const double q : banded)
+          qp_max = std::max(qp_max, q);
+      const double top   = qp_max > 0 ? 1.4 * qp_max : 1.0;
+      const auto   above = std::count_if(banded.begin(),
+                                       banded.end(),
+                                       [&](double q) { return q > top; });
+      out << "qpmax = " << number(top) << "\n"
+          << "qp_note = '"
+          << (above > 0 ?
+                std::to_string(above) + " shear-band cell(s) above the axis" :
+                std::string())
+          << "'\n";
       out << "if (alpha != alpha) alpha = 0\n"
           << "mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)\n"
           << "cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))\n"
@@ -190,6 +210,7 @@ namespace cohflow::coupling
         {"fig3a_q_over_p",
          // The key at the bottom: q/p < mu1 stays empty.
          "set logscale x\nset xlabel 'I'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
+         "set label 2 qp_note at graph 0.98, 0.96 right\n"
          "set key right bottom\n"
          "set title 'q/p vs I (error bars: std over records)'\nplot " +
            points(1, 3, 4) +
@@ -241,6 +262,7 @@ namespace cohflow::coupling
       f.push_back(
         {"fig7_q_over_p_vs_Ic",
          "set logscale x\nset xlabel 'I_c'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
+         "set label 2 qp_note at graph 0.98, 0.96 right\n"
          "set title 'q/p vs I_c with the analytic estimates "
          "(P4, P6, P8)'\nset samples 300\nplot " +
            points(13, 3, 4) +

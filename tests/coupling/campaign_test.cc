@@ -259,6 +259,36 @@ TEST(Campaign, FiguresOfACalibratedTable)
   EXPECT_NE(write_figures(t, dir, "false"), "");
 }
 
+TEST(Campaign, QOverPAxisFollowsTheHomogeneousCells)
+{
+  // A banded cell far above the flow curve (the shipped campaign's
+  // I = 0.003, eta = 20 cell: q/p 2.0 against <= 0.67 elsewhere) must not
+  // flatten fig. 3a/7: the axis follows the other cells and the figure
+  // counts the banded cells above it.
+  MicroModel m;
+  const auto banded = [&m](const CellTask &t) {
+    RunRecord r = m(t);
+    if (t.inertial_number == 0.001 && t.adhesion_index == 20)
+      {
+        r.status                  = CellStatus::shear_band;
+        r.values["q_over_p"].mean = 5.0;
+      }
+    return r;
+  };
+  RheologyTable t({0.001, 0.01, 0.1, 0.3}, {0, 20}, 1);
+  run_campaign(t, banded, {});
+  calibrate(t);
+  const fs::path dir = scratch("figures_banded");
+  ASSERT_EQ(write_figures(t, dir), "");
+  std::ifstream gp(dir / "fig3a_q_over_p.gp");
+  std::string   text((std::istreambuf_iterator<char>(gp)), {});
+  EXPECT_NE(text.find("1 shear-band cell(s) above the axis"), std::string::npos)
+    << text.substr(0, 800);
+  const auto at = text.find("qpmax = ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_LT(std::stod(text.substr(at + 8)), 2.0); // not 1.4 x 5
+}
+
 TEST(Campaign, FiguresOfACohesionlessTable)
 {
   // An eta = 0 campaign (data/scenes/studies/calibrate_area_fraction_eta0)

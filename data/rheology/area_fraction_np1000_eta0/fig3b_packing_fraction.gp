@@ -17,7 +17,8 @@ beta = NaN
 alpha = NaN
 nu_max0 = 0.8434944714
 eta0 = 100
-qpmax = 0.6080817656
+qpmax = 0.6810515775
+qp_note = ''
 if (alpha != alpha) alpha = 0
 mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)
 cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))

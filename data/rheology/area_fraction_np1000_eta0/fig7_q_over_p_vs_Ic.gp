@@ -17,7 +17,8 @@ beta = NaN
 alpha = NaN
 nu_max0 = 0.8434944714
 eta0 = 100
-qpmax = 0.6080817656
+qpmax = 0.6810515775
+qp_note = ''
 if (alpha != alpha) alpha = 0
 mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)
 cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))
@@ -28,6 +29,7 @@ set logscale x
 set xlabel 'I_c'
 set ylabel 'q/p'
 set yrange [0:qpmax]
+set label 2 qp_note at graph 0.98, 0.96 right
 set title 'q/p vs I_c with the analytic estimates (P4, P6, P8)'
 set samples 300
 plot for [j=1:N] data index (j-1) using 13:($17 == 0 ? $3 : 1/0):4 with yerrorbars pt 7 ps 1.2 lc j title label(j), for [j=1:N] data index (j-1) using 13:($17 > 0 ? $3 : 1/0):4 with yerrorbars pt 6 ps 1.2 lc j notitle, 1/0 with points pt 6 ps 1.2 lc 'black' title 'open: shear band (not fitted)'

@@ -17,7 +17,8 @@ beta = 2.070830736
 alpha = 0
 nu_max0 = 0.8124805593
 eta0 = 145.5439396
-qpmax = 2.511845228
+qpmax = 0.9321477561
+qp_note = '2 shear-band cell(s) above the axis'
 if (alpha != alpha) alpha = 0
 mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)
 cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))
@@ -28,6 +29,7 @@ set logscale x
 set xlabel 'I'
 set ylabel 'q/p'
 set yrange [0:qpmax]
+set label 2 qp_note at graph 0.98, 0.96 right
 set key right bottom
 set title 'q/p vs I (error bars: std over records)'
 plot for [j=1:N] data index (j-1) using 1:($17 == 0 ? $3 : 1/0):4 with yerrorbars pt 7 ps 1.2 lc j title label(j), for [j=1:N] data index (j-1) using 1:($17 > 0 ? $3 : 1/0):4 with yerrorbars pt 6 ps 1.2 lc j notitle, 1/0 with points pt 6 ps 1.2 lc 'black' title 'open: shear band (not fitted)', mu(x) with lines lw 2 lc 'black' title sprintf('{/Symbol m}(I): {/Symbol m}_1 = %.3f, {/Symbol m}_2 = %.3f, I_0 = %.3f', mu1, mu2, I0)

@@ -17,7 +17,8 @@ beta = 2.070830736
 alpha = 0
 nu_max0 = 0.8124805593
 eta0 = 145.5439396
-qpmax = 2.511845228
+qpmax = 0.9321477561
+qp_note = '2 shear-band cell(s) above the axis'
 if (alpha != alpha) alpha = 0
 mu(I) = mu1 + (mu2 - mu1)/(1 + I0/I)
 cp(Ic, e) = k0*e/(1 - beta*log(1 - Ic))
