@@ -65,13 +65,15 @@ namespace cohflow::coupling
               const auto pt = t.point(i, j);
               if (pt.n_replicas_used == 0)
                 continue;
-              any               = true;
-              const auto  &f    = pt.fields;
-              const double im   = f.at("inertial_number").mean;
-              const double eta  = f.at("adhesion_index").mean;
-              const double nmax = nu0 / (1 + eta / eta0);
-              const auto  &c    = f.at("c_over_p");
-              const auto  &nu   = f.at("packing_fraction");
+              any              = true;
+              const auto  &f   = pt.fields;
+              const double im  = f.at("inertial_number").mean;
+              const double eta = f.at("adhesion_index").mean;
+              // eta0 is missing for a cohesionless table (eta = 0 rows).
+              const double nmax =
+                std::isfinite(eta0) ? nu0 / (1 + eta / eta0) : nu0;
+              const auto &c  = f.at("c_over_p");
+              const auto &nu = f.at("packing_fraction");
               out << number(im) << ' ' << number(eta_t);
               for (const char *q : {"q_over_p", "packing_fraction"})
                 out << ' ' << number(f.at(q).mean) << ' '

@@ -408,6 +408,25 @@ namespace cohflow::coupling
     double hi = 0;
     for (const auto &p : points)
       hi = std::max(hi, p.value);
+    // Without eta > 0 points eta0 is not identifiable: fit nu_max(0) and b
+    // alone, and say why eta0 is missing (a cohesionless campaign).
+    const bool cohesive =
+      std::any_of(points.begin(), points.end(), [](const FitPoint &p) {
+        return p.adhesion_index > 0;
+      });
+    if (!cohesive)
+      {
+        Model           dry{{"nu_max0", "b"},
+                  {false, false},
+                  [](const Eigen::VectorXd &x, const FitPoint &p) {
+                    return x[0] * (1 - x[1] * p.inertial_number);
+                  }};
+        Eigen::VectorXd start(2);
+        start << hi, 0.5;
+        FitResult r = least_squares(dry, points, start);
+        r.message += "; eta0 needs eta > 0 points";
+        return r;
+      }
     Eigen::VectorXd start(3);
     start << hi, 100.0, 0.5;
     return least_squares(m, points, start);

@@ -207,6 +207,22 @@ TEST(Fits, CollapseErrorsMatchTheScatterOfTheEstimates)
   expect_calibrated_errors(fit, "alpha", 60);
 }
 
+TEST(Fits, PackingFractionOfACohesionlessTableFitsNuMaxAndB)
+{
+  // eta = 0 points only (a dry campaign): eta0 cannot be identified, the
+  // fit must still give nu_max(0) and b and say why eta0 is missing (it
+  // reported "did not converge" with all three parameters).
+  const auto      points = synthetic({0.0}, 0.002, 3, [](double i, double) {
+    return nu_max0 * (1 - b * i);
+  });
+  const FitResult f      = fit_packing_fraction(points, 0.0);
+  ASSERT_TRUE(f.ok) << f.message;
+  expect_recovered(f, "nu_max0", nu_max0);
+  expect_recovered(f, "b", b);
+  EXPECT_THROW(f["eta0"], std::out_of_range);
+  EXPECT_NE(f.message.find("eta0 needs eta > 0 points"), std::string::npos);
+}
+
 TEST(Fits, PackingFraction)
 {
   const FitResult f = fit_packing_fraction(packing_points(3), alpha);

@@ -16,7 +16,7 @@ k0 = NaN
 beta = NaN
 alpha = NaN
 nu_max0 = 0.8434944714
-eta0 = 100
+eta0 = NaN
 qpmax = 0.6810515775
 qp_note = ''
 if (alpha != alpha) alpha = 0
