@@ -29,27 +29,21 @@ namespace cohflow::dem
     }
   } // namespace
 
-  template <typename F>
+  template <typename F, typename G>
   void
-  ContactDynamics::BodyArrays::for_each(F &&f)
+  ContactDynamics::BodyArrays::for_each(F &&f, G &&field)
   {
-    for (auto *v : {&x,
-                    &y,
-                    &angle,
-                    &vx,
-                    &vy,
-                    &omega,
-                    &x_mid,
-                    &y_mid,
-                    &angle_mid,
-                    &inv_mass_x,
-                    &inv_mass_y,
-                    &inv_inertia,
-                    &mass,
-                    &inertia,
-                    &fx,
-                    &fy,
-                    &torque})
+    for (auto *v : {&x, &y, &angle})
+      f(*v);
+    for (auto m : {&BodyState::vx, &BodyState::vy, &BodyState::omega})
+      field(m);
+    for (auto *v : {&x_mid, &y_mid, &angle_mid})
+      f(*v);
+    for (auto m : {&BodyState::inv_mass_x,
+                   &BodyState::inv_mass_y,
+                   &BodyState::inv_inertia})
+      field(m);
+    for (auto *v : {&mass, &inertia, &fx, &fy, &torque})
       f(*v);
     for (auto *v : {&simple_disk, &is_cluster, &mobile})
       f(*v);
@@ -161,16 +155,17 @@ namespace cohflow::dem
     if (!(mass > 0) || !(inertia > 0))
       throw std::invalid_argument("a body needs a positive mass and inertia");
     const std::size_t id = n_bodies();
-    body_.for_each([](auto &v) { v.emplace_back(); });
-    body_.x[id]           = wrap_x(position.x());
-    body_.y[id]           = position.y();
-    body_.mass[id]        = mass;
-    body_.inertia[id]     = inertia;
-    body_.inv_mass_x[id]  = 1 / mass;
-    body_.inv_mass_y[id]  = 1 / mass;
-    body_.inv_inertia[id] = 1 / inertia;
-    body_.mobile[id]      = 1;
-    pairs_valid_          = false;
+    body_.for_each([](auto &v) { v.emplace_back(); }, [](auto) {});
+    body_.hot.emplace_back();
+    body_.x[id]               = wrap_x(position.x());
+    body_.y[id]               = position.y();
+    body_.mass[id]            = mass;
+    body_.inertia[id]         = inertia;
+    body_.hot[id].inv_mass_x  = 1 / mass;
+    body_.hot[id].inv_mass_y  = 1 / mass;
+    body_.hot[id].inv_inertia = 1 / inertia;
+    body_.mobile[id]          = 1;
+    pairs_valid_              = false;
     return id;
   }
 
@@ -216,23 +211,24 @@ namespace cohflow::dem
     switch (dof)
       {
         case Dof::x:
-          body_.inv_mass_x[body] = 0;
-          body_.vx[body]         = velocity;
+          body_.hot[body].inv_mass_x = 0;
+          body_.hot[body].vx         = velocity;
           break;
         case Dof::y:
-          body_.inv_mass_y[body] = 0;
-          body_.vy[body]         = velocity;
+          body_.hot[body].inv_mass_y = 0;
+          body_.hot[body].vy         = velocity;
           break;
         case Dof::rotation:
-          body_.inv_inertia[body] = 0;
-          body_.omega[body]       = velocity;
+          body_.hot[body].inv_inertia = 0;
+          body_.hot[body].omega       = velocity;
           break;
       }
-    const bool isotropic    = body_.inv_mass_x[body] == body_.inv_mass_y[body];
+    const bool isotropic =
+      body_.hot[body].inv_mass_x == body_.hot[body].inv_mass_y;
     body_.simple_disk[body] = body_.simple_disk[body] && isotropic;
-    body_.mobile[body]      = body_.inv_mass_x[body] > 0 ||
-                         body_.inv_mass_y[body] > 0 ||
-                         body_.inv_inertia[body] > 0;
+    body_.mobile[body]      = body_.hot[body].inv_mass_x > 0 ||
+                         body_.hot[body].inv_mass_y > 0 ||
+                         body_.hot[body].inv_inertia > 0;
     pairs_valid_ = false;
   }
 
@@ -241,9 +237,9 @@ namespace cohflow::dem
                                 const Eigen::Vector2d &v,
                                 double                 omega)
   {
-    body_.vx[body]    = v.x();
-    body_.vy[body]    = v.y();
-    body_.omega[body] = omega;
+    body_.hot[body].vx    = v.x();
+    body_.hot[body].vy    = v.y();
+    body_.hot[body].omega = omega;
   }
 
   void
@@ -328,8 +324,9 @@ namespace cohflow::dem
     std::size_t imposed = 0, clusters = 0;
     for (std::size_t b = 0; b < n_bodies(); ++b)
       {
-        imposed += (body_.inv_mass_x[b] == 0) + (body_.inv_mass_y[b] == 0) +
-                   (body_.inv_inertia[b] == 0);
+        imposed += (body_.hot[b].inv_mass_x == 0) +
+                   (body_.hot[b].inv_mass_y == 0) +
+                   (body_.hot[b].inv_inertia == 0);
         clusters += body_.is_cluster[b];
       }
     s.str("");
@@ -360,9 +357,9 @@ namespace cohflow::dem
     const double h = settings_.time_step * (1 - theta);
     for (std::size_t b = 0; b < n_bodies(); ++b)
       {
-        body_.x_mid[b]     = body_.x[b] + h * body_.vx[b];
-        body_.y_mid[b]     = body_.y[b] + h * body_.vy[b];
-        body_.angle_mid[b] = body_.angle[b] + h * body_.omega[b];
+        body_.x_mid[b]     = body_.x[b] + h * body_.hot[b].vx;
+        body_.y_mid[b]     = body_.y[b] + h * body_.hot[b].vy;
+        body_.angle_mid[b] = body_.angle[b] + h * body_.hot[b].omega;
       }
     update_disk_positions();
   }
@@ -485,9 +482,9 @@ namespace cohflow::dem
             fx += body_.mass[b] * gravity_.x();
             fy += body_.mass[b] * gravity_.y();
           }
-        body_.vx[b] += h * body_.inv_mass_x[b] * fx;
-        body_.vy[b] += h * body_.inv_mass_y[b] * fy;
-        body_.omega[b] += h * body_.inv_inertia[b] * body_.torque[b];
+        body_.hot[b].vx += h * body_.hot[b].inv_mass_x * fx;
+        body_.hot[b].vy += h * body_.hot[b].inv_mass_y * fy;
+        body_.hot[b].omega += h * body_.hot[b].inv_inertia * body_.torque[b];
       }
   }
 
@@ -498,9 +495,9 @@ namespace cohflow::dem
                                  double      dy,
                                  double      dist) const
   {
-    const double w =
-      -((body_.vx[b] - body_.vx[a]) * dx + (body_.vy[b] - body_.vy[a]) * dy) /
-      dist;
+    const double w = -((body_.hot[b].vx - body_.hot[a].vx) * dx +
+                       (body_.hot[b].vy - body_.hot[a].vy) * dy) /
+                     dist;
     return std::max(0.0, w);
   }
 
@@ -531,17 +528,17 @@ namespace cohflow::dem
     f.general = !(body_.simple_disk[a] && body_.simple_disk[b]);
     if (!f.general)
       {
-        const double m = body_.inv_mass_x[a] + body_.inv_mass_x[b];
+        const double m = body_.hot[a].inv_mass_x + body_.hot[b].inv_mass_x;
         f.w            = {m,
                           0,
-                          m + body_.inv_inertia[a] * ri * ri +
-                            body_.inv_inertia[b] * rj * rj};
+                          m + body_.hot[a].inv_inertia * ri * ri +
+                            body_.hot[b].inv_inertia * rj * rj};
         return f;
       }
     const auto block = [&](std::size_t body, double ln, double lt) {
-      const double mx = body_.inv_mass_x[body];
-      const double my = body_.inv_mass_y[body];
-      const double jj = body_.inv_inertia[body];
+      const double mx = body_.hot[body].inv_mass_x;
+      const double my = body_.hot[body].inv_mass_y;
+      const double jj = body_.hot[body].inv_inertia;
       return LocalDelassus{mx * nx * nx + my * ny * ny + jj * ln * ln,
                            mx * nx * tx + my * ny * ty + jj * ln * lt,
                            mx * tx * tx + my * ty * ty + jj * lt * lt};
@@ -623,12 +620,14 @@ namespace cohflow::dem
   {
     const double px = dr_n * g.nx - dr_t * g.ny; // dr_n n + dr_t t
     const double py = dr_n * g.ny + dr_t * g.nx;
-    body_.vx[g.b] += body_.inv_mass_x[g.b] * px;
-    body_.vy[g.b] += body_.inv_mass_y[g.b] * py;
-    body_.omega[g.b] += body_.inv_inertia[g.b] * (g.b_n * dr_n + g.b_t * dr_t);
-    body_.vx[g.a] -= body_.inv_mass_x[g.a] * px;
-    body_.vy[g.a] -= body_.inv_mass_y[g.a] * py;
-    body_.omega[g.a] -= body_.inv_inertia[g.a] * (g.a_n * dr_n + g.a_t * dr_t);
+    body_.hot[g.b].vx += body_.hot[g.b].inv_mass_x * px;
+    body_.hot[g.b].vy += body_.hot[g.b].inv_mass_y * py;
+    body_.hot[g.b].omega +=
+      body_.hot[g.b].inv_inertia * (g.b_n * dr_n + g.b_t * dr_t);
+    body_.hot[g.a].vx -= body_.hot[g.a].inv_mass_x * px;
+    body_.hot[g.a].vy -= body_.hot[g.a].inv_mass_y * py;
+    body_.hot[g.a].omega -=
+      body_.hot[g.a].inv_inertia * (g.a_n * dr_n + g.a_t * dr_t);
   }
 
   template <bool adhesion>
@@ -646,9 +645,9 @@ namespace cohflow::dem
         // velocity updates below could alias the contact arrays otherwise.
         const std::size_t     k   = forward ? s : n - 1 - s;
         const ContactGeometry g   = geometry(k);
-        const double          dvx = body_.vx[g.b] - body_.vx[g.a];
-        const double          dvy = body_.vy[g.b] - body_.vy[g.a];
-        const double          wa = body_.omega[g.a], wb = body_.omega[g.b];
+        const double          dvx = body_.hot[g.b].vx - body_.hot[g.a].vx;
+        const double          dvy = body_.hot[g.b].vy - body_.hot[g.a].vy;
+        const double wa = body_.hot[g.a].omega, wb = body_.hot[g.b].omega;
         const double u_n = dvx * g.nx + dvy * g.ny + wb * g.b_n - wa * g.a_n +
                            contact_.approach[k];
         const double u_t = -dvx * g.ny + dvy * g.nx + wb * g.b_t - wa * g.a_t;
@@ -797,9 +796,9 @@ namespace cohflow::dem
     const double h = settings_.time_step * theta;
     for (std::size_t b = 0; b < n_bodies(); ++b)
       {
-        body_.x[b]     = wrap_x(body_.x_mid[b] + h * body_.vx[b]);
-        body_.y[b]     = body_.y_mid[b] + h * body_.vy[b];
-        body_.angle[b] = body_.angle_mid[b] + h * body_.omega[b];
+        body_.x[b]     = wrap_x(body_.x_mid[b] + h * body_.hot[b].vx);
+        body_.y[b]     = body_.y_mid[b] + h * body_.hot[b].vy;
+        body_.angle[b] = body_.angle_mid[b] + h * body_.hot[b].omega;
       }
     time_ += settings_.time_step;
   }
@@ -874,9 +873,9 @@ namespace cohflow::dem
             oy              = sn * disk_.offset_x[d] + c * disk_.offset_y[d];
           }
         s.position[d] = {wrap_x(body_.x[b] + ox), body_.y[b] + oy};
-        s.velocity[d] = {body_.vx[b] - body_.omega[b] * oy,
-                         body_.vy[b] + body_.omega[b] * ox};
-        s.omega[d]    = body_.omega[b];
+        s.velocity[d] = {body_.hot[b].vx - body_.hot[b].omega * oy,
+                         body_.hot[b].vy + body_.hot[b].omega * ox};
+        s.omega[d]    = body_.hot[b].omega;
         s.is_wall[d]  = body_.is_cluster[b];
       }
     const double h = settings_.time_step;
@@ -904,12 +903,12 @@ namespace cohflow::dem
     double e = 0;
     for (std::size_t b = 0; b < n_bodies(); ++b)
       {
-        if (body_.inv_mass_x[b] > 0)
-          e += body_.mass[b] * body_.vx[b] * body_.vx[b];
-        if (body_.inv_mass_y[b] > 0)
-          e += body_.mass[b] * body_.vy[b] * body_.vy[b];
-        if (body_.inv_inertia[b] > 0)
-          e += body_.inertia[b] * body_.omega[b] * body_.omega[b];
+        if (body_.hot[b].inv_mass_x > 0)
+          e += body_.mass[b] * body_.hot[b].vx * body_.hot[b].vx;
+        if (body_.hot[b].inv_mass_y > 0)
+          e += body_.mass[b] * body_.hot[b].vy * body_.hot[b].vy;
+        if (body_.hot[b].inv_inertia > 0)
+          e += body_.inertia[b] * body_.hot[b].omega * body_.hot[b].omega;
       }
     return 0.5 * e;
   }
@@ -932,8 +931,13 @@ namespace cohflow::dem
       arrays.for_each([&](auto &v) { total += sizeof(v[0]); });
       return total;
     };
+    const auto packed_bytes = [](auto &arrays, std::size_t record) {
+      double total = record;
+      arrays.for_each([&](auto &v) { total += sizeof(v[0]); }, [](auto) {});
+      return total;
+    };
     MemoryUse m;
-    m.bytes_per_body    = bytes(self.body_);
+    m.bytes_per_body    = packed_bytes(self.body_, sizeof(BodyState));
     m.bytes_per_disk    = bytes(self.disk_);
     m.bytes_per_pair    = bytes(self.pair_);
     m.bytes_per_contact = bytes(self.contact_);
@@ -948,6 +952,40 @@ namespace cohflow::dem
   {
     const char *const engine_tag    = "cohflow::dem::ContactDynamics v4";
     const char *const engine_tag_v3 = "cohflow::dem::ContactDynamics v3";
+
+    /// One member of every record, written as the array it was before the
+    /// records were packed: the checkpoint format does not depend on the
+    /// packing.
+    template <typename Record, typename T>
+    void
+    write_member(std::ostream              &out,
+                 const std::vector<Record> &records,
+                 T Record::*member)
+    {
+      std::vector<T> v(records.size());
+      for (std::size_t k = 0; k < v.size(); ++k)
+        v[k] = records[k].*member;
+      binary::write(out, v);
+    }
+
+    /// Inverse of write_member(); the @p first member read sizes the
+    /// records, the others must match it.
+    template <typename Record, typename T>
+    void
+    read_member(std::istream        &in,
+                std::vector<Record> &records,
+                T Record::*member,
+                bool       first)
+    {
+      std::vector<T> v;
+      binary::read(in, v);
+      if (first)
+        records.assign(v.size(), Record());
+      else if (v.size() != records.size())
+        throw std::runtime_error("checkpoint: inconsistent array sizes");
+      for (std::size_t k = 0; k < v.size(); ++k)
+        records[k].*member = v[k];
+    }
   } // namespace
 
   void
@@ -968,7 +1006,9 @@ namespace cohflow::dem
     binary::write_struct(out, last_step_);
     binary::write_struct(out, summary_);
     const auto put = [&](auto &v) { binary::write(out, v); };
-    self.body_.for_each(put);
+    self.body_.for_each(put, [&](auto member) {
+      write_member(out, body_.hot, member);
+    });
     self.disk_.for_each(put);
     self.pair_.for_each(put);
     self.contact_.for_each(put);
@@ -1002,8 +1042,12 @@ namespace cohflow::dem
     binary::read(in, pairs_valid_);
     binary::read_struct(in, last_step_);
     binary::read_struct(in, summary_);
-    const auto get = [&](auto &v) { binary::read(in, v); };
-    body_.for_each(get);
+    const auto get   = [&](auto &v) { binary::read(in, v); };
+    bool       first = true;
+    body_.for_each(get, [&](auto member) {
+      read_member(in, body_.hot, member, first);
+      first = false;
+    });
     disk_.for_each(get);
     if (v3)
       {

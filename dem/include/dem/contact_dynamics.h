@@ -6,9 +6,12 @@
 // docs/dem_engine.md.
 //
 // Storage is structure-of-arrays: one contiguous array per quantity for
-// bodies, disks, neighbour pairs and contacts. A body is either a single
-// disk (the common case, handled with the closed-form diagonal local
-// solver) or a cluster of glued disks (rough walls; general 2x2 solver).
+// bodies, disks, neighbour pairs and contacts, except what an NLGS update of
+// a contact touches of its two bodies, which is one record per body
+// (BodyState: the sweep reaches the bodies in no particular order). A body
+// is either a single disk (the common case, handled with the closed-form
+// diagonal local solver) or a cluster of glued disks (rough walls; general
+// 2x2 solver).
 // Each body dof (x, y, rotation) is either force-driven (free, under its
 // external force) or velocity-driven (its velocity is imposed and contact
 // impulses do not change it).
@@ -259,12 +262,12 @@ namespace cohflow::dem
     Eigen::Vector2d
     velocity(std::size_t body) const
     {
-      return {body_.vx[body], body_.vy[body]};
+      return {body_.hot[body].vx, body_.hot[body].vy};
     }
     double
     angular_velocity(std::size_t body) const
     {
-      return body_.omega[body];
+      return body_.hot[body].omega;
     }
     double
     mass(std::size_t body) const
@@ -346,22 +349,35 @@ namespace cohflow::dem
     load_state(std::istream &in);
 
   private:
+    /// What an NLGS update reads and writes of a body, in one record: a
+    /// sweep visits the bodies in no particular order, and six separate
+    /// arrays cost six cache lines per body (docs/performance.md, "One NLGS
+    /// sweep").
+    struct BodyState
+    {
+      double vx = 0, vy = 0, omega = 0;
+      double inv_mass_x = 0, inv_mass_y = 0, inv_inertia = 0;
+    };
+
     struct BodyArrays
     {
-      std::vector<double> x, y, angle, vx, vy, omega;
-      std::vector<double> x_mid, y_mid, angle_mid;
-      std::vector<double> inv_mass_x, inv_mass_y, inv_inertia;
-      std::vector<double> mass, inertia;
-      std::vector<double> fx, fy, torque;
+      std::vector<double>    x, y, angle;
+      std::vector<BodyState> hot;
+      std::vector<double>    x_mid, y_mid, angle_mid;
+      std::vector<double>    mass, inertia;
+      std::vector<double>    fx, fy, torque;
       /// One disk at zero offset, isotropic translation mobility: its
       /// contacts with another such body have W_nt = 0 exactly.
       std::vector<std::uint8_t> simple_disk;
       std::vector<std::uint8_t> is_cluster;
       std::vector<std::uint8_t> mobile; ///< some dof is force-driven
 
-      template <typename F>
+      /// @p f on each array and @p field on each BodyState member (as a
+      /// pointer to member), in the checkpoint's order: the members are
+      /// saved as the arrays they were before they were packed.
+      template <typename F, typename G>
       void
-      for_each(F &&f);
+      for_each(F &&f, G &&field);
     };
 
     struct DiskArrays
