@@ -70,28 +70,29 @@ namespace cohflow::dem
     f(order);
   }
 
-  template <typename F>
+  template <typename F, typename G>
   void
-  ContactDynamics::ContactArrays::for_each(F &&f)
+  ContactDynamics::ContactArrays::for_each(F &&f, G &&field)
   {
-    for (auto *v : {&pair, &a, &b})
-      f(*v);
-    for (auto *v : {&nx,
-                    &ny,
-                    &a_n,
-                    &a_t,
-                    &b_n,
-                    &b_t,
-                    &w_nn,
-                    &w_nt,
-                    &w_tt,
-                    &approach,
-                    &cohesion,
-                    &gap,
-                    &r_n,
-                    &r_t})
-      f(*v);
-    f(general);
+    f(pair);
+    field(&ContactState::a);
+    field(&ContactState::b);
+    for (auto m : {&ContactState::nx,
+                   &ContactState::ny,
+                   &ContactState::a_n,
+                   &ContactState::a_t,
+                   &ContactState::b_n,
+                   &ContactState::b_t,
+                   &ContactState::w_nn,
+                   &ContactState::w_nt,
+                   &ContactState::w_tt,
+                   &ContactState::approach})
+      field(m);
+    f(cohesion);
+    f(gap);
+    field(&ContactState::r_n);
+    field(&ContactState::r_t);
+    field(&ContactState::general);
   }
 
   std::string
@@ -552,7 +553,8 @@ namespace cohflow::dem
   void
   ContactDynamics::build_contacts()
   {
-    contact_.for_each([](auto &v) { v.clear(); });
+    contact_.for_each([](auto &v) { v.clear(); }, [](auto) {});
+    contact_.hot.clear();
     const double h        = settings_.time_step;
     const double fc_scale = 2 * pi * chi_ * h;
     for (const std::uint32_t p : pair_.order)
@@ -576,23 +578,23 @@ namespace cohflow::dem
         const double nx = dx / dist, ny = dy / dist;
         const auto   f = frame(i, j, nx, ny);
         contact_.pair.push_back(static_cast<std::uint32_t>(p));
-        contact_.a.push_back(a);
-        contact_.b.push_back(b);
-        contact_.nx.push_back(nx);
-        contact_.ny.push_back(ny);
-        contact_.a_n.push_back(f.a_n);
-        contact_.a_t.push_back(f.a_t);
-        contact_.b_n.push_back(f.b_n);
-        contact_.b_t.push_back(f.b_t);
-        contact_.w_nn.push_back(f.w.nn);
-        contact_.w_nt.push_back(f.w.nt);
-        contact_.w_tt.push_back(f.w.tt);
-        contact_.approach.push_back(
-          (gap > 0 ? gap : settings_.overlap_recovery * gap) / (theta * h));
+        contact_.hot.push_back(
+          {a,
+           b,
+           nx,
+           ny,
+           f.a_n,
+           f.a_t,
+           f.b_n,
+           f.b_t,
+           f.w.nn,
+           f.w.nt,
+           f.w.tt,
+           (gap > 0 ? gap : settings_.overlap_recovery * gap) / (theta * h),
+           pair_.r_n[p],
+           pair_.r_t[p],
+           f.general});
         contact_.gap.push_back(gap);
-        contact_.r_n.push_back(pair_.r_n[p]);
-        contact_.r_t.push_back(pair_.r_t[p]);
-        contact_.general.push_back(f.general);
         if constexpr (adhesion)
           contact_.cohesion.push_back(adheres(gap, pair_.bond_gap[p]) ?
                                         fc_scale * std::sqrt(ri * rj) :
@@ -603,14 +605,8 @@ namespace cohflow::dem
   inline ContactDynamics::ContactGeometry
   ContactDynamics::geometry(std::size_t k) const
   {
-    return {contact_.a[k],
-            contact_.b[k],
-            contact_.nx[k],
-            contact_.ny[k],
-            contact_.a_n[k],
-            contact_.a_t[k],
-            contact_.b_n[k],
-            contact_.b_t[k]};
+    const ContactState &c = contact_.hot[k];
+    return {c.a, c.b, c.nx, c.ny, c.a_n, c.a_t, c.b_n, c.b_t};
   }
 
   inline void
@@ -644,40 +640,39 @@ namespace cohflow::dem
         // Everything about contact k is read once into registers: the
         // velocity updates below could alias the contact arrays otherwise.
         const std::size_t     k   = forward ? s : n - 1 - s;
+        const ContactState   &c   = contact_.hot[k];
         const ContactGeometry g   = geometry(k);
         const double          dvx = body_.hot[g.b].vx - body_.hot[g.a].vx;
         const double          dvy = body_.hot[g.b].vy - body_.hot[g.a].vy;
         const double wa = body_.hot[g.a].omega, wb = body_.hot[g.b].omega;
-        const double u_n = dvx * g.nx + dvy * g.ny + wb * g.b_n - wa * g.a_n +
-                           contact_.approach[k];
+        const double u_n =
+          dvx * g.nx + dvy * g.ny + wb * g.b_n - wa * g.a_n + c.approach;
         const double u_t = -dvx * g.ny + dvy * g.nx + wb * g.b_t - wa * g.a_t;
-        const LocalDelassus w{contact_.w_nn[k],
-                              contact_.w_nt[k],
-                              contact_.w_tt[k]};
-        const double        r_n = contact_.r_n[k], r_t = contact_.r_t[k];
+        const LocalDelassus w{c.w_nn, c.w_nt, c.w_tt};
+        const double        r_n = c.r_n, r_t = c.r_t;
         const double        q_n = u_n - (w.nn * r_n + w.nt * r_t);
         const double        q_t = u_t - (w.nt * r_n + w.tt * r_t);
         LocalImpulse        r;
         if constexpr (adhesion)
-          r = contact_.general[k] ? solve_adhesive_contact<true>(
-                                      q_n, q_t, w, mu, contact_.cohesion[k]) :
-                                    solve_adhesive_contact<false>(
-                                      q_n, q_t, w, mu, contact_.cohesion[k]);
+          r = c.general ? solve_adhesive_contact<true>(
+                            q_n, q_t, w, mu, contact_.cohesion[k]) :
+                          solve_adhesive_contact<false>(
+                            q_n, q_t, w, mu, contact_.cohesion[k]);
         else
-          r = contact_.general[k] ? solve_general_contact(q_n, q_t, w, mu) :
-                                    solve_diagonal_contact(q_n, q_t, w, mu);
+          r = c.general ? solve_general_contact(q_n, q_t, w, mu) :
+                          solve_diagonal_contact(q_n, q_t, w, mu);
         if (relax)
           {
-            const double c = adhesion ? contact_.cohesion[k] : 0.0;
-            r              = project_on_cone(
-              {r_n + omega * (r.n - r_n), r_t + omega * (r.t - r_t)}, mu, c);
+            const double f_c = adhesion ? contact_.cohesion[k] : 0.0;
+            r                = project_on_cone(
+              {r_n + omega * (r.n - r_n), r_t + omega * (r.t - r_t)}, mu, f_c);
           }
         const double dr_n = r.n - r_n, dr_t = r.t - r_t;
         if (dr_n != 0 || dr_t != 0)
           {
             apply_impulse(g, dr_n, dr_t);
-            contact_.r_n[k] = r.n;
-            contact_.r_t[k] = r.t;
+            contact_.hot[k].r_n = r.n;
+            contact_.hot[k].r_t = r.t;
           }
         const double dr2 = dr_n * dr_n + dr_t * dr_t;
         result.sum_dr2 += dr2;
@@ -765,8 +760,8 @@ namespace cohflow::dem
     for (std::size_t k = 0; k < n_contacts(); ++k)
       {
         const auto p = contact_.pair[k];
-        pair_.r_n[p] = contact_.r_n[k];
-        pair_.r_t[p] = contact_.r_t[k];
+        pair_.r_n[p] = contact_.hot[k].r_n;
+        pair_.r_t[p] = contact_.hot[k].r_t;
         if (history)
           update_bond(pair_.bond_gap[p], contact_.gap[k], k);
       }
@@ -782,7 +777,7 @@ namespace cohflow::dem
     // break from there keeps the adhesion range at the tolerance instead of
     // that overlap, theta h u (docs/performance.md, adhesion rule study).
     const bool pulled = contact_.cohesion[k] > 0;
-    if (contact_.r_n[k] > 0 || pulled)
+    if (contact_.hot[k].r_n > 0 || pulled)
       bond_gap = std::min({bond_gap == broken ? 0.0 : bond_gap, gap, 0.0});
     else if (bond_gap != unbonded && gap <= 0)
       bond_gap = broken; // broke inside the overlap: no re-bonding there
@@ -822,8 +817,8 @@ namespace cohflow::dem
     else
       build_contacts<false>();
     for (std::size_t k = 0; k < n_contacts(); ++k)
-      if (contact_.r_n[k] != 0 || contact_.r_t[k] != 0)
-        apply_impulse(geometry(k), contact_.r_n[k], contact_.r_t[k]);
+      if (contact_.hot[k].r_n != 0 || contact_.hot[k].r_t != 0)
+        apply_impulse(geometry(k), contact_.hot[k].r_n, contact_.hot[k].r_t);
   }
 
   double
@@ -885,12 +880,12 @@ namespace cohflow::dem
         ContactRecord c;
         c.i      = pair_.i[contact_.pair[k]];
         c.j      = pair_.j[contact_.pair[k]];
-        c.normal = {contact_.nx[k], contact_.ny[k]};
+        c.normal = {contact_.hot[k].nx, contact_.hot[k].ny};
         const double dist =
           contact_.gap[k] + disk_.radius[c.i] + disk_.radius[c.j];
         c.branch = dist * c.normal;
-        c.f_n    = contact_.r_n[k] / h;
-        c.f_t    = contact_.r_t[k] / h;
+        c.f_n    = contact_.hot[k].r_n / h;
+        c.f_t    = contact_.hot[k].r_t / h;
         c.gap    = contact_.gap[k];
         s.contacts.push_back(c);
       }
@@ -940,7 +935,7 @@ namespace cohflow::dem
     m.bytes_per_body    = packed_bytes(self.body_, sizeof(BodyState));
     m.bytes_per_disk    = bytes(self.disk_);
     m.bytes_per_pair    = bytes(self.pair_);
-    m.bytes_per_contact = bytes(self.contact_);
+    m.bytes_per_contact = packed_bytes(self.contact_, sizeof(ContactState));
     return m;
   }
 
@@ -1011,7 +1006,9 @@ namespace cohflow::dem
     });
     self.disk_.for_each(put);
     self.pair_.for_each(put);
-    self.contact_.for_each(put);
+    self.contact_.for_each(put, [&](auto member) {
+      write_member(out, contact_.hot, member);
+    });
     binary::write_tag(out, "end ContactDynamics");
   }
 
@@ -1060,7 +1057,11 @@ namespace cohflow::dem
       }
     else
       pair_.for_each(get);
-    contact_.for_each(get);
+    first = true;
+    contact_.for_each(get, [&](auto member) {
+      read_member(in, contact_.hot, member, first);
+      first = false;
+    });
     binary::expect_tag(in, "end ContactDynamics");
   }
 } // namespace cohflow::dem

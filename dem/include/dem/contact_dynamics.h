@@ -8,7 +8,8 @@
 // Storage is structure-of-arrays: one contiguous array per quantity for
 // bodies, disks, neighbour pairs and contacts, except what an NLGS update of
 // a contact touches of its two bodies, which is one record per body
-// (BodyState: the sweep reaches the bodies in no particular order). A body
+// (BodyState: the sweep reaches the bodies in no particular order), and
+// what it reads of a contact, one record per contact (ContactState). A body
 // is either a single disk (the common case, handled with the closed-form
 // diagonal local solver) or a cluster of glued disks (rough walls; general
 // 2x2 solver).
@@ -246,7 +247,7 @@ namespace cohflow::dem
     std::size_t
     n_contacts() const
     {
-      return contact_.a.size();
+      return contact_.hot.size();
     }
     /// Verlet pairs (candidates within the neighbour margin).
     std::size_t
@@ -409,22 +410,30 @@ namespace cohflow::dem
       for_each(F &&f);
     };
 
+    /// What an NLGS update reads and writes of a contact, in one record:
+    /// one stream through memory instead of fifteen arrays.
+    struct ContactState
+    {
+      std::uint32_t a = 0, b = 0;
+      double        nx = 0, ny = 0;
+      double        a_n = 0, a_t = 0, b_n = 0, b_t = 0; ///< lever-arm terms
+      double        w_nn = 0, w_nt = 0, w_tt = 0;
+      double approach = 0; ///< anticipated gap closure, see overlap_recovery
+      double r_n = 0, r_t = 0;
+      std::uint8_t general = 0;
+    };
+
     struct ContactArrays
     {
-      std::vector<std::uint32_t> pair, a, b;
-      std::vector<double>        nx, ny;
-      std::vector<double>        a_n, a_t, b_n, b_t; ///< lever-arm cross terms
-      std::vector<double>        w_nn, w_nt, w_tt;
-      std::vector<double>
-        approach; ///< anticipated gap closure, see overlap_recovery
-      std::vector<double>       cohesion; ///< f_c h (adhesion only)
-      std::vector<double>       gap;
-      std::vector<double>       r_n, r_t;
-      std::vector<std::uint8_t> general;
+      std::vector<std::uint32_t> pair;
+      std::vector<ContactState>  hot;
+      std::vector<double>        cohesion; ///< f_c h (adhesion only)
+      std::vector<double>        gap;
 
-      template <typename F>
+      /// As BodyArrays::for_each.
+      template <typename F, typename G>
       void
-      for_each(F &&f);
+      for_each(F &&f, G &&field);
     };
 
     struct SweepResult
