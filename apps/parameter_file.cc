@@ -251,6 +251,16 @@ namespace cohflow::apps
     }
   } // namespace
 
+  const std::map<std::string, std::string> &
+  values_before_they_existed()
+  {
+    // Parameters whose default is not what the code did before they were
+    // declared: a run started then ran with the value here.
+    static const std::map<std::string, std::string> values{
+      {"Numerics/Adhesion rule", "gap tolerance"}};
+    return values;
+  }
+
   std::string
   parameter_differences(const std::string &started,
                         const std::string &now,
@@ -265,8 +275,11 @@ namespace cohflow::apps
         const auto old = then.find(key);
         if (old == then.end())
           {
-            const auto d = fresh.find(key);
-            if (d == fresh.end() || d->second != value)
+            const auto before = values_before_they_existed().find(key);
+            const auto d      = fresh.find(key);
+            if (before != values_before_they_existed().end() ?
+                  before->second != value :
+                  (d == fresh.end() || d->second != value))
               items.push_back(key + ": not a parameter when the run started, " +
                               value + " now");
           }

@@ -6,6 +6,7 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <filesystem>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -75,13 +76,20 @@ namespace cohflow::apps
   /// X when the run started, Y now" item per difference (at most
   /// @p max_items, then "..."), or "" when they agree. A parameter the code
   /// gained since the run started agrees when it is at its default in
-  /// @p defaults (the ShortPRM text of a freshly declared handler): a
-  /// campaign stays resumable across code versions that add options.
+  /// @p defaults (the ShortPRM text of a freshly declared handler), or at
+  /// its entry in values_before_they_existed() when the default changed
+  /// what the code did: a campaign stays resumable across code versions
+  /// that add options, and never mixes two models.
   std::string
   parameter_differences(const std::string &started,
                         const std::string &now,
                         const std::string &defaults,
                         std::size_t        max_items = 5);
+
+  /// "Section/Name" -> the value a run that predates the parameter ran
+  /// with, for parameters whose default differs from it.
+  const std::map<std::string, std::string> &
+  values_before_they_existed();
 
   /// "a/b" for a subsection path.
   std::string

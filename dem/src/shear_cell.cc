@@ -463,18 +463,26 @@ namespace cohflow::dem
         std::snprintf(buffer, sizeof buffer, "%.17g", v);
         return std::string(buffer);
       };
-      return {{"n_particles", std::to_string(p.n_particles)},
-              {"size_ratio", text(p.size_ratio)},
-              {"size_distribution", law_name(p.size_law)},
-              {"friction", text(p.friction)},
-              {"seed", std::to_string(p.seed)},
-              {"inertial_number", text(p.inertial_number)},
-              {"adhesion_index", text(p.adhesion_index)},
-              {"top_wall_mass", text(p.top_wall_mass)},
-              {"time_step", text(p.time_step)},
-              {"width_over_height", text(p.width_over_height)},
-              {"adhesion_gap_tolerance", text(p.adhesion_gap_tolerance)},
-              {"adhesion_rule", adhesion_rule_name(p.adhesion_rule)}};
+      Fields fields{{"n_particles", std::to_string(p.n_particles)},
+                    {"size_ratio", text(p.size_ratio)},
+                    {"size_distribution", law_name(p.size_law)},
+                    {"friction", text(p.friction)},
+                    {"seed", std::to_string(p.seed)},
+                    {"inertial_number", text(p.inertial_number)},
+                    {"adhesion_index", text(p.adhesion_index)},
+                    {"top_wall_mass", text(p.top_wall_mass)},
+                    {"time_step", text(p.time_step)},
+                    {"width_over_height", text(p.width_over_height)}};
+      // The adhesion law is physics only where adhesion acts: a cohesionless
+      // checkpoint resumes under any rule.
+      if (p.adhesion_index > 0 || p.cohesive_path_without_adhesion)
+        {
+          fields.emplace_back("adhesion_gap_tolerance",
+                              text(p.adhesion_gap_tolerance));
+          fields.emplace_back("adhesion_rule",
+                              adhesion_rule_name(p.adhesion_rule));
+        }
+      return fields;
     }
 
     /// What a checkpoint that predates a field ran with: the behaviour of
@@ -493,9 +501,13 @@ namespace cohflow::dem
     void
     check_same_physics(const ShearCellParameters &now, const Fields &saved)
     {
-      const Fields defaults =
-        physics_fields(parameters_before_fields_existed());
-      const Fields current = physics_fields(now);
+      // The same fields as now (adhesion on or off), at their old values.
+      ShearCellParameters before = parameters_before_fields_existed();
+      before.adhesion_index      = now.adhesion_index;
+      before.cohesive_path_without_adhesion =
+        now.cohesive_path_without_adhesion;
+      const Fields defaults = physics_fields(before);
+      const Fields current  = physics_fields(now);
       for (std::size_t f = 0; f < current.size(); ++f)
         {
           const auto &[name, value] = current[f];

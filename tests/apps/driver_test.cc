@@ -377,3 +377,28 @@ TEST(ParameterFile, LocatesEntriesInNestedSubsections)
   EXPECT_TRUE(subsection_at_line(file, 2).empty());
   fs::remove(file);
 }
+
+// A parameter whose default changed what the code does (Numerics/Adhesion
+// rule: gap tolerance before it existed, contact history now) is compared
+// with its old value when the run that started predates it: a campaign
+// begun under the old model cannot continue under the new default.
+TEST(ParameterFile, ParameterAddedWithANewModelComparesWithTheOldValue)
+{
+  const std::string started  = "subsection Numerics\n"
+                               "  set Time step = 0.002\n"
+                               "end\n";
+  const std::string defaults = "subsection Numerics\n"
+                               "  set Time step = 0.001\n"
+                               "  set Adhesion rule = contact history\n"
+                               "end\n";
+  const auto        with     = [](const std::string &rule) {
+    return "subsection Numerics\n  set Time step = 0.002\n"
+                      "  set Adhesion rule = " +
+           rule + "\nend\n";
+  };
+  EXPECT_EQ(parameter_differences(started, with("gap tolerance"), defaults),
+            "");
+  EXPECT_EQ(parameter_differences(started, with("contact history"), defaults),
+            "Numerics/Adhesion rule: not a parameter when the run started, "
+            "contact history now");
+}

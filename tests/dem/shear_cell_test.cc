@@ -180,14 +180,24 @@ TEST(ShearCell, CheckpointOfOtherPhysicsIsRefused)
   std::stringstream garbage("not a checkpoint");
   EXPECT_THROW(ShearCell(tiny_cell()).load_state(garbage), std::runtime_error);
 
-  // The adhesion rule is physics too: refused, naming it.
+  // The adhesion rule is physics too where adhesion acts: refused, naming
+  // it; a cohesionless checkpoint resumes under either rule.
+  auto cohesive           = tiny_cell();
+  cohesive.adhesion_index = 10;
+  ShearCell         wet(cohesive);
+  std::stringstream wet_checkpoint;
+  wet.prepare();
+  wet.save_state(wet_checkpoint);
+  auto other_rule              = cohesive;
+  other_rule.adhesion_rule     = AdhesionRule::gap_tolerance;
+  auto dry_other_rule          = tiny_cell();
+  dry_other_rule.adhesion_rule = AdhesionRule::gap_tolerance;
   checkpoint.clear();
   checkpoint.seekg(0);
-  auto history          = tiny_cell();
-  history.adhesion_rule = AdhesionRule::contact_history;
+  EXPECT_NO_THROW(ShearCell(dry_other_rule).load_state(checkpoint));
   try
     {
-      ShearCell(history).load_state(checkpoint);
+      ShearCell(other_rule).load_state(wet_checkpoint);
       FAIL() << "no exception";
     }
   catch (const std::runtime_error &e)

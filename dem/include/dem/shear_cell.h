@@ -68,7 +68,7 @@ namespace cohflow::dem
     /// capture range of the gap-tolerance rule, the break distance of the
     /// contact-history rule.
     double       adhesion_gap_tolerance = 1e-4;
-    AdhesionRule adhesion_rule          = AdhesionRule::gap_tolerance;
+    AdhesionRule adhesion_rule          = AdhesionRule::contact_history;
 
     // --- compaction under sigma_n (no shear)
     double       compaction_time_step  = 1e-2;
