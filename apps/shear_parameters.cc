@@ -261,6 +261,12 @@ namespace cohflow::apps
                            "Contact alert",
                            "must be below the Neighbour margin (" +
                              str(cell.neighbour_margin) + ")");
+    if (cell.adhesion_gap_tolerance >= cell.contact_alert)
+      throw ParameterError({"Numerics"},
+                           "Adhesion gap tolerance",
+                           "must be below the Contact alert (" +
+                             str(cell.contact_alert) +
+                             "): pairs beyond it leave the contact problem");
 
     prm.enter_subsection("Compaction");
     cell.compaction_time_step      = prm.get_double("Time step");

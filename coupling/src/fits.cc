@@ -352,8 +352,10 @@ namespace cohflow::coupling
                 }};
     Eigen::VectorXd start(3);
     start << at["k0"].value, at["beta"].value, alpha;
-    FitResult result = least_squares(joint, points, start);
-    if (result.ok && !(result.chi_squared <= at.chi_squared * (1 + 1e-9)))
+    FitResult  result = least_squares(joint, points, start);
+    const bool left_optimum =
+      !(result.chi_squared <= at.chi_squared * (1 + 1e-9));
+    if (left_optimum && !result.parameters.empty())
       {
         result.ok = false;
         result.message += "; the joint polish left the collapse optimum";
@@ -376,13 +378,20 @@ namespace cohflow::coupling
     // a bound, not an undetermined parameter, as long as the data confine
     // it to less than half of its search range; the law at the fitted
     // alpha then describes the data and is usable.
-    if (!result.ok && result.converged && undetermined_only(result, "alpha") &&
-        a_fit >= 0 && result["alpha"].error < 0.5 * alpha_max)
+    const double a_error = result["alpha"].error;
+    if (!result.ok && result.converged && !left_optimum &&
+        !(a_error < std::abs(a_fit)) && undetermined_only(result, "alpha") &&
+        a_fit >= 0 && a_error < 0.5 * alpha_max)
       {
-        result.ok      = true;
-        result.message = result.message.substr(0, result.message.find("; "));
+        result.ok = true;
+        // Replace least_squares' "alpha is not determined (...)" note.
+        const std::string note = "; alpha is not determined by the data";
+        if (const auto at_note = result.message.find(note);
+            at_note != std::string::npos)
+          result.message.erase(at_note,
+                               result.message.find(')', at_note) + 1 - at_note);
         result.message += "; alpha is consistent with 0 (1-sigma " +
-                          std::to_string(result["alpha"].error) + ")";
+                          std::to_string(a_error) + ")";
       }
     if (!(a_fit >= 0 && a_fit <= alpha_max))
       return undetermined("the joint fit left the range");

@@ -181,6 +181,10 @@ namespace cohflow::dem
     require(adhesion_gap_tolerance >= 0,
             "adhesion_gap_tolerance",
             "must be >= 0");
+    require(adhesion_gap_tolerance < contact_alert,
+            "adhesion_gap_tolerance",
+            "must be below contact_alert (pairs beyond the alert distance "
+            "leave the contact problem and lose their bond)");
     require(compaction_time_step > 0, "compaction_time_step", "must be > 0");
     require(compaction_tolerance > 0, "compaction_tolerance", "must be > 0");
     require(compaction_max_sweeps >= 1,

@@ -100,6 +100,10 @@ TEST(ShearCellParameters, ValidateNamesTheField)
   p                 = ShearCellParameters();
   p.inertial_number = 0;
   EXPECT_THROW(ShearCell{p}, std::invalid_argument);
+  // A break distance beyond the contact alert would be capped silently.
+  p                        = ShearCellParameters();
+  p.adhesion_gap_tolerance = p.contact_alert;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
 }
 
 TEST(ShearCell, ShortShearRunsWithAndWithoutAdhesion)
