@@ -1,6 +1,5 @@
 #include "flow_parameters.h"
 
-#include <coupling/fits.h>
 #include <coupling/rheology_tabulated.h>
 
 #include <cmath>
@@ -357,9 +356,8 @@ namespace cohflow::apps
     if (rheology.model == "DEM table fit")
       try
         {
-          coupling::create_rheology(rheology.model, rheology_parameters());
-          c = coupling::fitted_coefficients(
-            coupling::read_table(rheology.table.file));
+          c = coupling::create_rheology(rheology.model, rheology_parameters())
+                ->coefficients(); // the table's fitted ones
         }
       catch (const coupling::TableError &e)
         {

@@ -162,10 +162,7 @@ namespace cohflow::coupling
     std::unique_ptr<Rheology>
     make_fitted_table_rheology(const RheologyParameters &parameters)
     {
-      const auto &file = parameters.table.file;
-      if (file.empty())
-        throw TableError("the 'DEM table fit' law needs a table file "
-                         "(subsection Rheology, 'Table file')");
+      const auto &file = required_table_file(parameters, "DEM table fit");
       const RheologyTable table  = read_table(file); // names the file
       RheologyParameters  fitted = parameters;
       try

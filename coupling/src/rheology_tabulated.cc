@@ -397,13 +397,21 @@ namespace cohflow::coupling
     --paused;
   }
 
+  const std::filesystem::path &
+  required_table_file(const RheologyParameters &parameters,
+                      const std::string        &law)
+  {
+    if (parameters.table.file.empty())
+      throw TableError("the '" + law +
+                       "' law needs a table file (subsection Rheology, "
+                       "'Table file')");
+    return parameters.table.file;
+  }
+
   std::unique_ptr<Rheology>
   make_tabulated_rheology(const RheologyParameters &parameters)
   {
-    const auto &file = parameters.table.file;
-    if (file.empty())
-      throw TableError("the 'DEM table' law needs a table file (subsection "
-                       "Rheology, 'Table file')");
+    const auto &file = required_table_file(parameters, "DEM table");
     return std::make_unique<TabulatedRheology>(parameters.grains,
                                                read_table(file),
                                                parameters.table.out_of_range,

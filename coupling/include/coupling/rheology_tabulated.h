@@ -220,6 +220,11 @@ namespace cohflow::coupling
   std::unique_ptr<Rheology>
   make_tabulated_rheology(const RheologyParameters &parameters);
 
+  /// parameters.table.file, or TableError saying that law @p law needs one.
+  const std::filesystem::path &
+  required_table_file(const RheologyParameters &parameters,
+                      const std::string        &law);
+
   /// A table in the cohflow format holding the closed-form "cohesive mu(I)"
   /// law with coefficients @p c at the grid points (NOT DEM data: for tests
   /// and scenes until a campaign table is shipped). One ok replica per
