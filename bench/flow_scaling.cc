@@ -145,12 +145,14 @@ main(int argc, char **argv)
                 settings.coarse_mesh_levels = 0;
               if (flag == "plain" || flag == "baseline")
                 settings.primal_dual_newton = false;
+              if (flag == "residualsearch" || flag == "baseline")
+                settings.line_search_on_energy = false;
               const bool levels = flag.rfind("levels", 0) == 0;
               if (levels)
                 settings.coarse_mesh_levels = std::stoul(flag.substr(6));
               if (flag != "fast" && flag != "baseline" && flag != "ladder" &&
                   flag != "exact" && flag != "noreuse" && flag != "onemesh" &&
-                  flag != "plain" && !levels)
+                  flag != "plain" && flag != "residualsearch" && !levels)
                 throw std::invalid_argument("unknown solver flag '" + flag +
                                             "'");
             }

@@ -85,6 +85,7 @@ namespace cohflow::continuum
         << "  \"continuation_stages\": " << continuation_stages << ",\n"
         << "  \"amg_setups\": " << amg_setups << ",\n"
         << "  \"truncated_linear_solves\": " << truncated_linear_solves << ",\n"
+        << "  \"energy_steps\": " << energy_steps << ",\n"
         << "  \"final_nonlinear_solve_time\": " << final_nonlinear_solve_time
         << ",\n"
         << "  \"one_linear_solve_time\": " << one_linear_solve_time << ",\n"

@@ -300,6 +300,10 @@ namespace cohflow::continuum
     default_reference();
     std::string
     pre_check();
+    void
+    first_decreasing_rates();
+    double
+    first_decreasing_rate(double p) const;
 
     MPI_Comm                     comm;
     const FlowProblem            problem;
@@ -340,9 +344,17 @@ namespace cohflow::continuum
     /// Picard direction reduced ||R|| (rather than at its step budget).
     bool stagnated = false;
     /// ... or because |R|/|F| fell below roundoff_floor().
-    bool         at_roundoff_floor  = false;
-    double       epsilon            = 0;
-    unsigned int safeguarded_points = 0, clamped_points = 0;
+    bool at_roundoff_floor = false;
+    /// Where the regularized flow curve starts to decrease, on a log grid
+    /// of the scene's pressures (first_decreasing_rates(); infinity where it
+    /// increases at every rate), and the points of the last trial assembly
+    /// whose path from the accepted state reached such a rate (there the
+    /// potential may not be convex along the line).
+    std::vector<double> decreasing_rate;
+    double              decreasing_rate_p0 = 0, decreasing_rate_epsilon = 0;
+    unsigned int        nonconvex_points   = 0;
+    double              epsilon            = 0;
+    unsigned int        safeguarded_points = 0, clamped_points = 0;
 
     std::string                                 reference_name;
     std::function<double(double)>               reference_velocity;
@@ -533,7 +545,10 @@ namespace cohflow::continuum
                                              const MPIVector *update,
                                              const double     lambda)
   {
-    const QGauss<dim>           quadrature(fe.degree + 2);
+    // degree + 1 points per direction (as step-15): degree + 2 changed the
+    // L2 errors of the verification cases by <= 5 % and cost 16/9 as much
+    // per assembly, half of the nonlinear solve on small meshes.
+    const QGauss<dim>           quadrature(fe.degree + 1);
     FEValues<dim>               fe_values(fe,
                             quadrature,
                             update_values | update_gradients |
@@ -563,12 +578,13 @@ namespace cohflow::continuum
     system_rhs         = 0;
     safeguarded_points = 0;
     clamped_points     = 0;
+    nonconvex_points   = 0;
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           fe_values.reinit(cell);
           fe_values.get_function_gradients(u, grad_u);
-          if (primal_dual && update)
+          if (update)
             fe_values.get_function_gradients(*update, grad_du);
           cell_matrix = 0;
           cell_rhs    = 0;
@@ -579,6 +595,12 @@ namespace cohflow::continuum
               const auto   v  = law.viscosity(gd, p, epsilon);
               const double gr = v.regularized_rate;
               clamped_points += v.stress.ic_clamped;
+              // |grad u| along the segment from the accepted state is
+              // convex in lambda: its largest value is at an end.
+              if (update &&
+                  std::max(gd, (grad_u[q] - lambda * grad_du[q]).norm()) >=
+                    first_decreasing_rate(p))
+                ++nonconvex_points;
               const Tensor<1, dim> m = grad_u[q] / gr;
               Tensor<1, dim>       w = m;
               if (primal_dual)
@@ -675,6 +697,7 @@ namespace cohflow::continuum
     system_rhs.compress(VectorOperation::add);
     safeguarded_points = Utilities::MPI::sum(safeguarded_points, comm);
     clamped_points     = Utilities::MPI::sum(clamped_points, comm);
+    nonconvex_points   = Utilities::MPI::sum(nonconvex_points, comm);
     return system_rhs.l2_norm();
   }
 
@@ -849,12 +872,29 @@ namespace cohflow::continuum
     return iterations;
   }
 
-  // Backtracking on ||R||: u + lambda du with lambda = 1, 1/2, ... until
-  // the residual decreases (Armijo-like, c = 1e-4). The full step is tried
-  // first and assembled together with the next step's matrix (one pass
-  // over the cells, one rheology evaluation per quadrature point): accepted
-  // full steps are the rule, so the next step assembles nothing. The trial
-  // state is left in evaluation_point; returns whether a decrease was found.
+  // The full step u + du is tried first, assembled together with the next
+  // step's matrix (one pass over the cells, one rheology evaluation per
+  // quadrature point): accepted full steps are the rule, so the next step
+  // assembles nothing. It is accepted if ||R|| decreases (Armijo-like,
+  // c = 1e-4). Otherwise:
+  // * on ||R|| (line_search_on_energy false, or a flow curve that is not
+  //   monotone): halve lambda until ||R|| decreases;
+  // * on the dissipation potential Phi(u) = int psi(|grad u|, p) - f u,
+  //   whose gradient is R (p depends on x only) and which is convex where
+  //   tau(gammadot) increases at every p: its slope along du is
+  //   phi'(lambda) = R(u + lambda du) . du, free from each trial residual.
+  //   Convexity gives Phi(lambda) <= Phi(0) + lambda phi'(lambda), so a step
+  //   with phi'(lambda) <= 0 decreases Phi. The full step is taken if
+  //   phi'(1) <= 0, else the root of phi' in (0, 1) is bracketed by
+  //   regula falsi (Illinois) and the first trial with -phi'(0) / 2 <=
+  //   phi'(lambda) <= 0 is taken. Why: at a regularized plug edge the full
+  //   Newton step carries quadrature points across grad u = 0 (docs/
+  //   performance.md); ||R|| then grows for every lambda past the first
+  //   crossing and halving stops short of it, while Phi, which is ~ tau_y
+  //   |grad u| there, has its minimum along the line where the points sit
+  //   in the plug.
+  // The trial state is left in evaluation_point; returns whether a step
+  // was found.
   bool
   ShearFlow::Implementation::line_search(double        r,
                                          Linearization next_mode,
@@ -863,29 +903,70 @@ namespace cohflow::continuum
   {
     lambda         = 1;
     ghosted_update = newton_update;
-    for (unsigned int halvings = 0; halvings < 10; ++halvings)
+    // system_rhs = -R(solution) still (the solve does not change it).
+    const double slope0 = -(system_rhs * newton_update);
+    bool         energy = problem.solver.line_search_on_energy && slope0 < 0;
+    const auto   trial  = [&](double step, bool with_matrix) {
+      current = solution;
+      current.add(step, newton_update);
+      evaluation_point = current;
+      r_trial          = assemble_system(evaluation_point,
+                                next_mode,
+                                with_matrix,
+                                &ghosted_update,
+                                step) /
+                load_norm;
+      return std::isfinite(r_trial);
+    };
+    const auto accept = [&](bool with_matrix) {
+      system_ready       = with_matrix;
+      system_mode        = next_mode;
+      system_safeguarded = safeguarded_points;
+      if (problem.solver.primal_dual_newton)
+        dual.swap(dual_trial);
+      return true;
+    };
+    // Bracket of the root of phi': lo (phi' <= 0), hi (phi' > 0). Halving
+    // from hi while lo = 0, bisection once lo > 0: at a plug edge phi' is
+    // step-like (it jumps from ~ phi'(0) to ~ +100 |phi'(0)| where the
+    // points cross grad u = 0), which defeats secant steps.
+    double lo = 0, hi = 1;
+    for (unsigned int k = 0; k < 10; ++k)
       {
-        current = solution;
-        current.add(lambda, newton_update);
-        evaluation_point       = current;
-        const bool with_matrix = halvings == 0;
-        r_trial                = assemble_system(evaluation_point,
-                                  next_mode,
-                                  with_matrix,
-                                  &ghosted_update,
-                                  lambda) /
-                  load_norm;
-        if (std::isfinite(r_trial) && r_trial <= (1 - 1e-4 * lambda) * r)
+        const bool finite = trial(lambda, k == 0);
+        // The path to this trial reached a decreasing part of the flow
+        // curve somewhere: no convexity bound, back to ||R||.
+        energy = energy && nonconvex_points == 0;
+        if (finite && (k == 0 || !energy) && r_trial <= (1 - 1e-4 * lambda) * r)
+          return accept(k == 0);
+        if (!energy)
           {
-            system_ready       = with_matrix;
-            system_mode        = next_mode;
-            system_safeguarded = safeguarded_points;
-            if (problem.solver.primal_dual_newton)
-              dual.swap(dual_trial);
-            return true;
+            if (k < 9)
+              lambda *= 0.5;
+            continue;
           }
-        if (halvings < 9)
-          lambda *= 0.5;
+        const double slope = finite ? -(system_rhs * newton_update) :
+                                      std::numeric_limits<double>::infinity();
+        if (slope <= 0)
+          {
+            // Near the minimizer: the slope has fallen to half, or the
+            // bracket is within 20 % of its upper end.
+            if (k == 0 || slope >= 0.5 * slope0 || hi - lambda <= 0.2 * hi)
+              {
+                ++summary.energy_steps;
+                return accept(k == 0);
+              }
+            lo = lambda;
+          }
+        else
+          hi = lambda;
+        lambda = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
+      }
+    if (energy && lo > 0 && trial(lo, false))
+      {
+        lambda = lo; // phi'(lo) < 0: a decrease of Phi
+        ++summary.energy_steps;
+        return accept(false);
       }
     return false;
   }
@@ -903,7 +984,8 @@ namespace cohflow::continuum
   {
     TimerOutput::Scope t(*timer, "nonlinear solve");
     const auto        &settings = problem.solver;
-    const auto         mode_of  = [&](unsigned int k) {
+    first_decreasing_rates(); // at this epsilon
+    const auto mode_of = [&](unsigned int k) {
       return k < picard_steps ? Linearization::picard : Linearization::newton;
     };
     // One pass: the residual and the first step's matrix (a plain Newton
@@ -930,7 +1012,7 @@ namespace cohflow::continuum
     system_safeguarded           = safeguarded_points;
     const unsigned int max_steps = picard_steps + max_newton_steps;
     constexpr double   eta_max = 0.1, gamma = 0.9;
-    double             eta = eta_max, r_previous = r;
+    double             eta = eta_max, r_previous = r, last_lambda = 1;
     unsigned int       newton = 0;
     stagnated                 = false;
     at_roundoff_floor         = false;
@@ -977,6 +1059,12 @@ namespace cohflow::continuum
               std::max(settings.linear_tolerance,
                        std::min(eta_max, std::max(eta, 0.1 * tolerance / r)));
           }
+        // After a damped step the tangent has changed where points crossed
+        // between plug and sheared branch: a reused hierarchy then missed
+        // its budget every time (measured on the default scene: the same
+        // AMG setups, 374 -> 304 CG iterations when it is rebuilt at once).
+        if (last_lambda < 1)
+          amg_stale = true;
         step.linear_iterations = solve(forcing);
 
         double lambda = 1, r_trial = r;
@@ -1007,6 +1095,7 @@ namespace cohflow::continuum
         r_previous       = r;
         r                = r_trial;
         step.step_length = lambda;
+        last_lambda      = lambda;
         step.residual    = r;
         summary.history.push_back(step);
         (mode == Linearization::picard ? summary.picard_iterations :
@@ -1459,6 +1548,46 @@ namespace cohflow::continuum
     if (reference_profile.multiple_roots)
       notes += "several inertial numbers balance the stress at some depth. ";
     return notes;
+  }
+
+  // The smallest rate with d tau_reg / d gammadot < 0 on a log grid of rates
+  // (factor 1.1, from far inside a plug to I ~ 1e4 at the pressure floor)
+  // at pressures p0 1.2^k over the scene's range.
+  void
+  ShearFlow::Implementation::first_decreasing_rates()
+  {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    const double     eps = epsilon;
+    if (!decreasing_rate.empty() && decreasing_rate_epsilon == eps)
+      return;
+    decreasing_rate_epsilon = eps;
+    decreasing_rate.clear();
+    decreasing_rate_p0 = std::max(scene.p_min, 1e-9 * scene.p_max);
+    for (double p = decreasing_rate_p0; p > 0 && p <= 1.2001 * scene.p_max;
+         p *= 1.2)
+      {
+        double first = inf;
+        for (double rate = 1e-2 * eps; rate < 1e7 && first == inf; rate *= 1.1)
+          if (law.viscosity(rate, p, eps).dstress_drate < 0)
+            first = rate;
+        decreasing_rate.push_back(first);
+      }
+  }
+
+  // Conservative between grid pressures and rates: the smaller of the two
+  // bracketing pressures' values, one rate step lower.
+  double
+  ShearFlow::Implementation::first_decreasing_rate(const double p) const
+  {
+    if (decreasing_rate.empty())
+      return 0;
+    const double x =
+      std::log(std::max(p, decreasing_rate_p0) / decreasing_rate_p0) /
+      std::log(1.2);
+    const std::size_t k =
+      std::min(static_cast<std::size_t>(x), decreasing_rate.size() - 1);
+    const std::size_t k1 = std::min(k + 1, decreasing_rate.size() - 1);
+    return std::min(decreasing_rate[k], decreasing_rate[k1]) / 1.1;
   }
 
   FlowSummary

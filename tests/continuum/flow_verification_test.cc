@@ -192,3 +192,26 @@ TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
   EXPECT_GT(r3.roundoff_floor / coarse_epsilon.roundoff_floor, 10 / 1.5);
   EXPECT_LT(r3.roundoff_floor / coarse_epsilon.roundoff_floor, 10 * 1.5);
 }
+
+TEST(FlowVerification, LineSearchOnThePotentialGivesTheSameSolution)
+{
+  // The line search changes the path, not the solution: the damped steps
+  // chosen by the dissipation potential's slope (the default) and by
+  // halving on ||R|| end at the same discrete solution to solver tolerance
+  // (1e-6 relative, as above). On this plane the potential's slope does
+  // choose steps: the interpolated coarse plug edge is cut back to the
+  // yield surface (docs/performance.md).
+  auto c = cohesive_plane_case(1.0);
+  ASSERT_TRUE(c.problem.solver.line_search_on_energy);
+  const auto energy                      = c.run();
+  c.problem.solver.line_search_on_energy = false;
+  const auto residual                    = c.run();
+  ASSERT_TRUE(energy.converged && residual.converged) << energy.diagnosis;
+  EXPECT_GT(energy.energy_steps, 0u);
+  EXPECT_EQ(residual.energy_steps, 0u);
+  EXPECT_NEAR(energy.flux, residual.flux, 1e-6 * residual.flux);
+  EXPECT_NEAR(energy.surface_velocity,
+              residual.surface_velocity,
+              1e-6 * residual.surface_velocity);
+  EXPECT_NEAR(energy.plug_thickness, residual.plug_thickness, 1e-9);
+}

@@ -108,6 +108,10 @@ namespace cohflow::continuum
     /// instead of grad u / |grad u|_reg. The same solution; robust where
     /// the stress saturates (mu(I) at I >> I0). false: plain Newton.
     bool primal_dual_newton = true;
+    /// Line search on the dissipation potential (whose gradient is the
+    /// residual) where the regularized flow curve increases at every
+    /// pressure, so that the potential is convex; on ||R|| otherwise.
+    bool line_search_on_energy = true;
   };
 
   struct FlowProblem
@@ -187,6 +191,8 @@ namespace cohflow::continuum
     unsigned int amg_setups          = 0;
     /// Inexact-Newton CG solves stopped at their budget (residual halved).
     unsigned int truncated_linear_solves = 0;
+    /// Damped steps whose length the potential's slope chose.
+    unsigned int energy_steps = 0;
 
     double nonlinear_solve_time = 0; ///< [s], all stages
     double linear_solve_time    = 0; ///< [s], sum over linear solves
