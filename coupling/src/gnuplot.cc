@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <stdexcept>
+#include <system_error>
 
 namespace cohflow::coupling
 {
@@ -27,5 +28,9 @@ namespace cohflow::coupling
                                  "') failed or is not installed; see " +
                                  log.string());
     });
+    // Kept only when gnuplot said something (warnings) on success.
+    std::error_code ignored;
+    if (std::filesystem::file_size(log, ignored) == 0)
+      std::filesystem::remove(log, ignored);
   }
 } // namespace cohflow::coupling

@@ -251,9 +251,12 @@ TEST(Campaign, FiguresOfACalibratedTable)
     {
       ASSERT_TRUE(fs::exists(dir / name)) << name;
       EXPECT_GT(fs::file_size(dir / name), 10000u) << name; // not blank
-      std::ifstream log(dir / fs::path(name).replace_extension(".log"));
-      std::string   text((std::istreambuf_iterator<char>(log)), {});
-      EXPECT_EQ(text.find("rror"), std::string::npos) << name << ": " << text;
+      // gnuplot's output is kept only when it printed something: here it
+      // must have printed nothing (no errors, no warnings).
+      const fs::path log = dir / fs::path(name).replace_extension(".log");
+      std::ifstream  in(log);
+      std::string    text((std::istreambuf_iterator<char>(in)), {});
+      EXPECT_FALSE(fs::exists(log)) << name << ": " << text;
     }
   // A failing gnuplot is reported, not thrown.
   EXPECT_NE(write_figures(t, dir, "false"), "");
