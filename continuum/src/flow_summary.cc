@@ -86,6 +86,7 @@ namespace cohflow::continuum
         << "  \"amg_setups\": " << amg_setups << ",\n"
         << "  \"truncated_linear_solves\": " << truncated_linear_solves << ",\n"
         << "  \"energy_steps\": " << energy_steps << ",\n"
+        << "  \"energy_fallbacks\": " << energy_fallbacks << ",\n"
         << "  \"final_nonlinear_solve_time\": " << final_nonlinear_solve_time
         << ",\n"
         << "  \"one_linear_solve_time\": " << one_linear_solve_time << ",\n"

@@ -598,8 +598,9 @@ namespace cohflow::continuum
               // |grad u| along the segment from the accepted state is
               // convex in lambda: its largest value is at an end.
               if (update &&
-                  std::max(gd, (grad_u[q] - lambda * grad_du[q]).norm()) >=
-                    first_decreasing_rate(p))
+                  (v.dstress_drate < 0 ||
+                   std::max(gd, (grad_u[q] - lambda * grad_du[q]).norm()) >=
+                     first_decreasing_rate(p)))
                 ++nonconvex_points;
               const Tensor<1, dim> m = grad_u[q] / gr;
               Tensor<1, dim>       w = m;
@@ -877,22 +878,25 @@ namespace cohflow::continuum
   // quadrature point): accepted full steps are the rule, so the next step
   // assembles nothing. It is accepted if ||R|| decreases (Armijo-like,
   // c = 1e-4). Otherwise:
-  // * on ||R|| (line_search_on_energy false, or a flow curve that is not
-  //   monotone): halve lambda until ||R|| decreases;
+  // * on ||R|| (line_search_on_energy false, near the tolerance, or a path
+  //   that reaches a decreasing part of the flow curve): halve lambda until
+  //   ||R|| decreases;
   // * on the dissipation potential Phi(u) = int psi(|grad u|, p) - f u,
-  //   whose gradient is R (p depends on x only) and which is convex where
-  //   tau(gammadot) increases at every p: its slope along du is
-  //   phi'(lambda) = R(u + lambda du) . du, free from each trial residual.
-  //   Convexity gives Phi(lambda) <= Phi(0) + lambda phi'(lambda), so a step
-  //   with phi'(lambda) <= 0 decreases Phi. The full step is taken if
-  //   phi'(1) <= 0, else the root of phi' in (0, 1) is bracketed by
-  //   regula falsi (Illinois) and the first trial with -phi'(0) / 2 <=
-  //   phi'(lambda) <= 0 is taken. Why: at a regularized plug edge the full
-  //   Newton step carries quadrature points across grad u = 0 (docs/
-  //   performance.md); ||R|| then grows for every lambda past the first
-  //   crossing and halving stops short of it, while Phi, which is ~ tau_y
-  //   |grad u| there, has its minimum along the line where the points sit
-  //   in the plug.
+  //   whose gradient is R (p depends on x only) and which is convex along
+  //   the path where tau_reg(gammadot) increases there: its slope along du
+  //   is phi'(lambda) = R(u + lambda du) . du, free from each trial
+  //   residual. Convexity gives Phi(lambda) <= Phi(0) + lambda phi'(lambda),
+  //   so a step with phi'(lambda) <= 0 decreases Phi. The full step is taken
+  //   if phi'(1) <= 0; else the root of phi' in (0, 1) is bracketed (halving
+  //   from 1, then bisection) and the first trial with phi'(0) / 2 <=
+  //   phi'(lambda) <= 0, or within 20 % of the bracket's upper end, is
+  //   taken. Why: at a regularized plug edge the full Newton step carries
+  //   quadrature points across grad u = 0 (docs/performance.md); ||R|| then
+  //   grows for every lambda past the first crossing and halving stops
+  //   short of it, while Phi, which is ~ tau_y |grad u| there, has its
+  //   minimum along the line where the points sit in the plug. Near the
+  //   tolerance (||R|| < 100 tol) the sign of phi' is round-off: ||R|| only,
+  //   so that stagnation is still detected.
   // The trial state is left in evaluation_point; returns whether a step
   // was found.
   bool
@@ -905,8 +909,9 @@ namespace cohflow::continuum
     ghosted_update = newton_update;
     // system_rhs = -R(solution) still (the solve does not change it).
     const double slope0 = -(system_rhs * newton_update);
-    bool         energy = problem.solver.line_search_on_energy && slope0 < 0;
-    const auto   trial  = [&](double step, bool with_matrix) {
+    bool         energy = problem.solver.line_search_on_energy && slope0 < 0 &&
+                  r >= 100 * problem.solver.tolerance;
+    const auto trial = [&](double step, bool with_matrix) {
       current = solution;
       current.add(step, newton_update);
       evaluation_point = current;
@@ -936,7 +941,11 @@ namespace cohflow::continuum
         const bool finite = trial(lambda, k == 0);
         // The path to this trial reached a decreasing part of the flow
         // curve somewhere: no convexity bound, back to ||R||.
-        energy = energy && nonconvex_points == 0;
+        if (energy && nonconvex_points > 0)
+          {
+            energy = false;
+            ++summary.energy_fallbacks;
+          }
         if (finite && (k == 0 || !energy) && r_trial <= (1 - 1e-4 * lambda) * r)
           return accept(k == 0);
         if (!energy)
@@ -953,7 +962,7 @@ namespace cohflow::continuum
             // bracket is within 20 % of its upper end.
             if (k == 0 || slope >= 0.5 * slope0 || hi - lambda <= 0.2 * hi)
               {
-                ++summary.energy_steps;
+                summary.energy_steps += k > 0;
                 return accept(k == 0);
               }
             lo = lambda;
@@ -1562,13 +1571,31 @@ namespace cohflow::continuum
       return;
     decreasing_rate_epsilon = eps;
     decreasing_rate.clear();
+    if (!(eps > 0))
+      return; // no table: first_decreasing_rate() = 0, no potential search
+    // Not queries of the solve (a table law's coverage); a law that refuses
+    // a rate (a table outside its range with the error policy) is taken
+    // as decreasing there.
+    const coupling::UncountedQueries diagnostic(law);
+    const auto                       decreases = [&](double rate, double p) {
+      try
+        {
+          return law.viscosity(rate, p, eps).dstress_drate < 0;
+        }
+      catch (const std::exception &)
+        {
+          return true;
+        }
+    };
     decreasing_rate_p0 = std::max(scene.p_min, 1e-9 * scene.p_max);
     for (double p = decreasing_rate_p0; p > 0 && p <= 1.2001 * scene.p_max;
          p *= 1.2)
       {
         double first = inf;
-        for (double rate = 1e-2 * eps; rate < 1e7 && first == inf; rate *= 1.1)
-          if (law.viscosity(rate, p, eps).dstress_drate < 0)
+        for (double rate = std::max(1e-2 * eps, 1e-12);
+             rate < 1e7 && first == inf;
+             rate *= 1.1)
+          if (decreases(rate, p))
             first = rate;
         decreasing_rate.push_back(first);
       }

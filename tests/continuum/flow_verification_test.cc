@@ -207,8 +207,20 @@ TEST(FlowVerification, LineSearchOnThePotentialGivesTheSameSolution)
   c.problem.solver.line_search_on_energy = false;
   const auto residual                    = c.run();
   ASSERT_TRUE(energy.converged && residual.converged) << energy.diagnosis;
+  // Damped steps chosen by the potential (energy_steps counts only
+  // lambda < 1), and the path never left the increasing flow curve.
   EXPECT_GT(energy.energy_steps, 0u);
+  EXPECT_EQ(energy.energy_fallbacks, 0u);
   EXPECT_EQ(residual.energy_steps, 0u);
+  // The potential's damped steps are not halvings of 1: its lengths are
+  // bisection points (e.g. 0.28, 0.11), halving on ||R|| gives 2^-k.
+  bool bisected = false;
+  for (const auto &step : energy.history)
+    bisected =
+      bisected || (step.step_length < 1 &&
+                   std::abs(std::log2(step.step_length) -
+                            std::round(std::log2(step.step_length))) > 1e-9);
+  EXPECT_TRUE(bisected);
   EXPECT_NEAR(energy.flux, residual.flux, 1e-6 * residual.flux);
   EXPECT_NEAR(energy.surface_velocity,
               residual.surface_velocity,

@@ -191,8 +191,11 @@ namespace cohflow::continuum
     unsigned int amg_setups          = 0;
     /// Inexact-Newton CG solves stopped at their budget (residual halved).
     unsigned int truncated_linear_solves = 0;
-    /// Damped steps whose length the potential's slope chose.
-    unsigned int energy_steps = 0;
+    /// Damped steps (lambda < 1) whose length the potential's slope chose,
+    /// and line searches that fell back to ||R|| because the path reached a
+    /// decreasing part of the flow curve (no convexity there).
+    unsigned int energy_steps     = 0;
+    unsigned int energy_fallbacks = 0;
 
     double nonlinear_solve_time = 0; ///< [s], all stages
     double linear_solve_time    = 0; ///< [s], sum over linear solves
