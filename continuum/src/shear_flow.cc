@@ -545,10 +545,11 @@ namespace cohflow::continuum
                                              const MPIVector *update,
                                              const double     lambda)
   {
-    // degree + 1 points per direction (as step-15): degree + 2 changed the
-    // L2 errors of the verification cases by <= 5 % and cost 16/9 as much
-    // per assembly, half of the nonlinear solve on small meshes.
-    const QGauss<dim>           quadrature(fe.degree + 1);
+    // degree + 2 points per direction. degree + 1 (as step-15) was tried:
+    // 6-22 % fewer instructions, the same nonlinear / linear ratio, but the
+    // periodic strip at 263 425 DoFs then stagnated at 1.1x its round-off
+    // floor instead of below it (docs/performance.md).
+    const QGauss<dim>           quadrature(fe.degree + 2);
     FEValues<dim>               fe_values(fe,
                             quadrature,
                             update_values | update_gradients |
