@@ -353,6 +353,7 @@ namespace cohflow::continuum
     std::vector<double> decreasing_rate;
     double              decreasing_rate_p0 = 0, decreasing_rate_epsilon = 0;
     unsigned int        nonconvex_points   = 0;
+    bool                track_convexity    = false; ///< count them at all
     double              epsilon            = 0;
     unsigned int        safeguarded_points = 0, clamped_points = 0;
 
@@ -596,12 +597,14 @@ namespace cohflow::continuum
               const auto   v  = law.viscosity(gd, p, epsilon);
               const double gr = v.regularized_rate;
               clamped_points += v.stress.ic_clamped;
+              // A trial u0 + lambda du: the accepted state's gradient.
+              const Tensor<1, dim> grad0 =
+                update ? grad_u[q] - lambda * grad_du[q] : grad_u[q];
               // |grad u| along the segment from the accepted state is
               // convex in lambda: its largest value is at an end.
-              if (update &&
+              if (update && track_convexity &&
                   (v.dstress_drate < 0 ||
-                   std::max(gd, (grad_u[q] - lambda * grad_du[q]).norm()) >=
-                     first_decreasing_rate(p)))
+                   std::max(gd, grad0.norm()) >= first_decreasing_rate(p)))
                 ++nonconvex_points;
               const Tensor<1, dim> m = grad_u[q] / gr;
               Tensor<1, dim>       w = m;
@@ -613,8 +616,6 @@ namespace cohflow::continuum
                       // Linearized w gr = grad u about the accepted state
                       // u0 = u - lambda du, w0, projected into the unit
                       // ball.
-                      const Tensor<1, dim> grad0 =
-                        grad_u[q] - lambda * grad_du[q];
                       const double gr0 =
                         std::sqrt(grad0.norm_square() + epsilon * epsilon);
                       const Tensor<1, dim> m0 = grad0 / gr0;
@@ -939,6 +940,7 @@ namespace cohflow::continuum
     double lo = 0, hi = 1;
     for (unsigned int k = 0; k < 10; ++k)
       {
+        track_convexity   = energy;
         const bool finite = trial(lambda, k == 0);
         // The path to this trial reached a decreasing part of the flow
         // curve somewhere: no convexity bound, back to ||R||.
@@ -972,6 +974,7 @@ namespace cohflow::continuum
           hi = lambda;
         lambda = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
       }
+    track_convexity = false;
     if (energy && lo > 0 && trial(lo, false))
       {
         lambda = lo; // phi'(lo) < 0: a decrease of Phi

@@ -108,9 +108,10 @@ namespace cohflow::continuum
     /// instead of grad u / |grad u|_reg. The same solution; robust where
     /// the stress saturates (mu(I) at I >> I0). false: plain Newton.
     bool primal_dual_newton = true;
-    /// Line search on the dissipation potential (whose gradient is the
-    /// residual) where the regularized flow curve increases at every
-    /// pressure, so that the potential is convex; on ||R|| otherwise.
+    /// Damped steps chosen by the slope of the dissipation potential (whose
+    /// gradient is the residual) while the trial path stays where the
+    /// regularized flow curve increases (the potential convex along it);
+    /// halving on ||R|| otherwise, near the tolerance, or when false.
     bool line_search_on_energy = true;
   };
 
