@@ -181,6 +181,14 @@ namespace cohflow::apps
                       "Order of the contacts in a sweep: by the height of "
                       "the pair (the wall's load crosses the cell in one "
                       "sweep) or the Verlet list's (i, j) order.");
+    prm.declare_entry("Acceleration",
+                      dem::acceleration_name(d.acceleration),
+                      Patterns::Selection("none|conjugate gradient"),
+                      "What the NLGS adds to its sweeps: none, or a "
+                      "nonsmooth nonlinear conjugate gradient (each sweep's "
+                      "change is a residual; the iterate moves on along a "
+                      "conjugate direction). Same contact problem, same "
+                      "tolerance (docs/performance.md).");
     prm.declare_entry("Neighbour margin",
                       str(d.neighbour_margin),
                       positive,
@@ -247,10 +255,11 @@ namespace cohflow::apps
     cell.max_sweeps = prm.get_integer("Max sweeps");
     cell.alternate_sweep_directions =
       prm.get_bool("Alternate sweep directions");
-    cell.relaxation             = prm.get_double("Relaxation");
-    cell.sweep_order            = prm.get("Sweep order") == "by index" ?
-                                    dem::SweepOrder::by_index :
-                                    dem::SweepOrder::by_height;
+    cell.relaxation   = prm.get_double("Relaxation");
+    cell.sweep_order  = prm.get("Sweep order") == "by index" ?
+                          dem::SweepOrder::by_index :
+                          dem::SweepOrder::by_height;
+    cell.acceleration = dem::acceleration_from_name(prm.get("Acceleration"));
     cell.neighbour_margin       = prm.get_double("Neighbour margin");
     cell.contact_alert          = prm.get_double("Contact alert");
     cell.adhesion_gap_tolerance = prm.get_double("Adhesion gap tolerance");

@@ -3,7 +3,7 @@
 // sweep budget, at tolerance 1e-4, for I, eta and the NLGS relaxation.
 // Arguments: Np, 1000 I, eta, 10 omega, alternate sweep directions (0/1),
 // drop the bound on the maximum residual (0/1), sweep order (0: by index,
-// 1: by height).
+// 1: by height), acceleration (0: none, 1: conjugate gradient).
 
 #include <benchmark/benchmark.h>
 
@@ -24,6 +24,8 @@ namespace
     run.alternate_sweep_directions = state.range(4) != 0;
     run.sweep_order                = static_cast<cohflow::dem::SweepOrder>(
       static_cast<unsigned int>(state.range(6)));
+    run.acceleration = static_cast<cohflow::dem::Acceleration>(
+      static_cast<unsigned int>(state.range(7)));
     auto cell = cohflow::bench::sheared_cell(run);
     if (state.range(5) != 0)
       cell->engine().settings().max_to_mean_ratio = 1e300;
@@ -54,28 +56,39 @@ namespace
 } // namespace
 
 BENCHMARK(BM_ShearCost)
-  ->Args({1000, 100, 0, 10, 0, 0, 0})
-  ->Args({1000, 100, 0, 10, 0, 0, 1})
-  ->Args({1000, 100, 0, 14, 0, 0, 1})
-  ->Args({1000, 100, 0, 10, 1, 0, 1})
-  ->Args({1000, 100, 10, 10, 0, 0, 0})
-  ->Args({1000, 100, 10, 10, 0, 0, 1})
-  ->Args({1000, 100, 10, 14, 0, 0, 1})
-  ->Args({1000, 10, 0, 10, 0, 0, 0})
-  ->Args({1000, 10, 0, 10, 0, 0, 1})
-  ->Args({1000, 10, 0, 14, 0, 0, 1})
-  ->Args({1000, 10, 10, 10, 0, 0, 0})
-  ->Args({1000, 10, 10, 10, 0, 0, 1})
-  ->Args({1000, 10, 10, 14, 0, 0, 1})
-  ->Args({1000, 10, 10, 8, 0, 0, 1})
+  ->Args({1000, 100, 0, 10, 0, 0, 0, 0})
+  ->Args({1000, 100, 0, 10, 0, 0, 1, 0})
+  ->Args({1000, 100, 0, 14, 0, 0, 1, 0})
+  ->Args({1000, 100, 0, 10, 1, 0, 1, 0})
+  ->Args({1000, 100, 10, 10, 0, 0, 0, 0})
+  ->Args({1000, 100, 10, 10, 0, 0, 1, 0})
+  ->Args({1000, 100, 10, 14, 0, 0, 1, 0})
+  ->Args({1000, 10, 0, 10, 0, 0, 0, 0})
+  ->Args({1000, 10, 0, 10, 0, 0, 1, 0})
+  ->Args({1000, 10, 0, 14, 0, 0, 1, 0})
+  ->Args({1000, 10, 10, 10, 0, 0, 0, 0})
+  ->Args({1000, 10, 10, 10, 0, 0, 1, 0})
+  ->Args({1000, 10, 10, 14, 0, 0, 1, 0})
+  ->Args({1000, 10, 10, 8, 0, 0, 1, 0})
   // Stronger over-relaxation (docs/performance.md, "Over-relaxation").
-  ->Args({1000, 100, 0, 16, 0, 0, 1})
-  ->Args({1000, 100, 0, 18, 0, 0, 1})
-  ->Args({1000, 100, 10, 16, 0, 0, 1})
-  ->Args({1000, 100, 10, 18, 0, 0, 1})
-  ->Args({1000, 10, 0, 16, 0, 0, 1})
-  ->Args({1000, 10, 10, 16, 0, 0, 1})
-  ->Args({1000, 10, 10, 18, 0, 0, 1})
+  ->Args({1000, 100, 0, 16, 0, 0, 1, 0})
+  ->Args({1000, 100, 0, 18, 0, 0, 1, 0})
+  ->Args({1000, 100, 10, 16, 0, 0, 1, 0})
+  ->Args({1000, 100, 10, 18, 0, 0, 1, 0})
+  ->Args({1000, 10, 0, 16, 0, 0, 1, 0})
+  ->Args({1000, 10, 10, 16, 0, 0, 1, 0})
+  ->Args({1000, 10, 10, 18, 0, 0, 1, 0})
+  // Conjugate-gradient acceleration (docs/performance.md, same section).
+  ->Args({1000, 100, 0, 10, 0, 0, 1, 1})
+  ->Args({1000, 100, 0, 14, 0, 0, 1, 1})
+  ->Args({1000, 100, 10, 10, 0, 0, 1, 1})
+  ->Args({1000, 100, 10, 14, 0, 0, 1, 1})
+  ->Args({1000, 10, 0, 10, 0, 0, 1, 1})
+  ->Args({1000, 10, 0, 14, 0, 0, 1, 1})
+  ->Args({1000, 10, 10, 10, 0, 0, 1, 1})
+  ->Args({1000, 10, 10, 14, 0, 0, 1, 1})
+  ->Args({1000, 100, 10, 10, 1, 0, 1, 1})
+  ->Args({1000, 10, 10, 10, 1, 0, 1, 1})
   ->Iterations(5)
   ->Unit(benchmark::kSecond);
 

@@ -278,6 +278,24 @@ namespace cohflow::dem
                                 "\" (gap tolerance | contact history)");
   }
 
+  std::string
+  acceleration_name(Acceleration acceleration)
+  {
+    return acceleration == Acceleration::conjugate_gradient ?
+             "conjugate gradient" :
+             "none";
+  }
+
+  Acceleration
+  acceleration_from_name(const std::string &name)
+  {
+    for (const auto a : {Acceleration::none, Acceleration::conjugate_gradient})
+      if (name == acceleration_name(a))
+        return a;
+    throw std::invalid_argument("unknown NLGS acceleration \"" + name +
+                                "\" (none | conjugate gradient)");
+  }
+
   void
   ContactDynamics::enable_adhesion(double       chi,
                                    double       gap_tolerance,
@@ -626,9 +644,9 @@ namespace cohflow::dem
       body_.hot[g.a].inv_inertia * (g.a_n * dr_n + g.a_t * dr_t);
   }
 
-  template <bool adhesion>
+  template <bool adhesion, bool record>
   ContactDynamics::SweepResult
-  ContactDynamics::sweep(bool forward)
+  ContactDynamics::sweep(bool forward, double beta)
   {
     SweepResult  result;
     const double mu    = settings_.friction;
@@ -649,10 +667,21 @@ namespace cohflow::dem
           dvx * g.nx + dvy * g.ny + wb * g.b_n - wa * g.a_n + c.approach;
         const double u_t = -dvx * g.ny + dvy * g.nx + wb * g.b_t - wa * g.a_t;
         const LocalDelassus w{c.w_nn, c.w_nt, c.w_tt};
-        const double        r_n = c.r_n, r_t = c.r_t;
-        const double        q_n = u_n - (w.nn * r_n + w.nt * r_t);
-        const double        q_t = u_t - (w.nt * r_n + w.tt * r_t);
-        LocalImpulse        r;
+        double              r_n = c.r_n, r_t = c.r_t;
+        if constexpr (record)
+          {
+            // This contact's share of the pending conjugate correction
+            // (the bodies got theirs before the sweep) and its direction.
+            ConjugateState &cg  = conjugate_[k];
+            const double    c_n = beta * cg.p_n, c_t = beta * cg.p_t;
+            r_n += c_n;
+            r_t += c_t;
+            cg.p_n = cg.dr_n + c_n;
+            cg.p_t = cg.dr_t + c_t;
+          }
+        const double q_n = u_n - (w.nn * r_n + w.nt * r_t);
+        const double q_t = u_t - (w.nt * r_n + w.tt * r_t);
+        LocalImpulse r;
         if constexpr (adhesion)
           r = c.general ? solve_adhesive_contact<true>(
                             q_n, q_t, w, mu, contact_.cohesion[k]) :
@@ -668,6 +697,13 @@ namespace cohflow::dem
               {r_n + omega * (r.n - r_n), r_t + omega * (r.t - r_t)}, mu, f_c);
           }
         const double dr_n = r.n - r_n, dr_t = r.t - r_t;
+        if constexpr (record)
+          {
+            conjugate_[k].dr_n  = dr_n;
+            conjugate_[k].dr_t  = dr_t;
+            contact_.hot[k].r_n = r_n; // corrected, even if the sweep
+            contact_.hot[k].r_t = r_t; // leaves it
+          }
         if (dr_n != 0 || dr_t != 0)
           {
             apply_impulse(g, dr_n, dr_t);
@@ -709,23 +745,82 @@ namespace cohflow::dem
   }
 
   template <bool adhesion>
+  bool
+  ContactDynamics::iterate_plain(StepStatistics &stats)
+  {
+    for (unsigned int s = 0; s < settings_.max_sweeps; ++s)
+      {
+        const bool forward = !settings_.alternate_directions || s % 2 == 0;
+        stats.sweeps       = s + 1;
+        if (converged(sweep<adhesion>(forward), stats))
+          return true;
+      }
+    return false;
+  }
+
+  // The sweep's change dr = NLGS(x) - x plays the residual of a
+  // preconditioned CG, beta = |dr_k|^2 / |dr_(k-1)|^2 (Fletcher-Reeves),
+  // restarted (beta = 0: p = dr) when the change grows. The correction
+  // x += beta p may leave the cone; the next sweep projects every contact
+  // again, and the convergence test reads the sweep's own change, so a
+  // converged state is a sweep's output. The bodies keep their share of the
+  // direction, M^-1 H^T p, which is the sweep's velocity change plus beta
+  // times the last one: the correction costs a pass over the bodies, and the
+  // contacts take theirs as the next sweep visits them.
+  template <bool adhesion>
+  bool
+  ContactDynamics::iterate_conjugate(StepStatistics &stats)
+  {
+    conjugate_.assign(n_contacts(), ConjugateState());
+    body_direction_.assign(n_bodies(), BodyDirection());
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      body_direction_[b].before = body_.hot[b];
+    double beta = 0, previous = 0;
+    for (unsigned int s = 0; s < settings_.max_sweeps; ++s)
+      {
+        const bool forward = !settings_.alternate_directions || s % 2 == 0;
+        stats.sweeps       = s + 1;
+        const auto result  = sweep<adhesion, true>(forward, beta);
+        if (converged(result, stats))
+          return true;
+        beta     = previous > 0 ? result.sum_dr2 / previous : 0.0;
+        beta     = beta <= 1 ? beta : 0.0;
+        previous = result.sum_dr2;
+        correct_bodies(beta);
+      }
+    return false;
+  }
+
+  void
+  ContactDynamics::correct_bodies(double beta)
+  {
+    for (std::size_t b = 0; b < n_bodies(); ++b)
+      {
+        BodyState     &v   = body_.hot[b];
+        BodyDirection &d   = body_direction_[b];
+        const double   dvx = v.vx - d.before.vx, dvy = v.vy - d.before.vy,
+                     dw = v.omega - d.before.omega;
+        v.vx += beta * d.px;
+        v.vy += beta * d.py;
+        v.omega += beta * d.pw;
+        d.px     = dvx + beta * d.px;
+        d.py     = dvy + beta * d.py;
+        d.pw     = dw + beta * d.pw;
+        d.before = v;
+      }
+  }
+
+  template <bool adhesion>
   void
   ContactDynamics::solve_contact_problem()
   {
     StepStatistics stats;
     stats.n_contacts         = n_contacts();
     stats.rebuilt_neighbours = last_step_.rebuilt_neighbours;
-    stats.converged          = false;
-    for (unsigned int s = 0; s < settings_.max_sweeps; ++s)
-      {
-        const bool forward = !settings_.alternate_directions || s % 2 == 0;
-        stats.sweeps       = s + 1;
-        if (converged(sweep<adhesion>(forward), stats))
-          {
-            stats.converged = true;
-            break;
-          }
-      }
+    stats.converged =
+      settings_.acceleration == Acceleration::conjugate_gradient ?
+        iterate_conjugate<adhesion>(stats) :
+        iterate_plain<adhesion>(stats);
     last_step_ = stats;
     ++summary_.steps;
     summary_.total_sweeps += stats.sweeps;
@@ -936,17 +1031,57 @@ namespace cohflow::dem
     m.bytes_per_disk    = bytes(self.disk_);
     m.bytes_per_pair    = bytes(self.pair_);
     m.bytes_per_contact = packed_bytes(self.contact_, sizeof(ContactState));
+    if (settings_.acceleration == Acceleration::conjugate_gradient)
+      {
+        m.bytes_per_body += sizeof(BodyDirection);
+        m.bytes_per_contact += sizeof(ConjugateState);
+      }
     return m;
   }
 
   // ---------------------------------------------------------- checkpoint
 
-  // v4 added the adhesion rule and the pairs' bonds; v3 (gap-tolerance
-  // rule only, no bonds) is still read.
+  // v5 added the NLGS acceleration to the settings; v4 added the adhesion
+  // rule and the pairs' bonds; v4 and v3 (gap-tolerance rule only, no
+  // bonds) are still read.
   namespace
   {
-    const char *const engine_tag    = "cohflow::dem::ContactDynamics v4";
+    const char *const engine_tag    = "cohflow::dem::ContactDynamics v5";
+    const char *const engine_tag_v4 = "cohflow::dem::ContactDynamics v4";
     const char *const engine_tag_v3 = "cohflow::dem::ContactDynamics v3";
+
+    /// SolverSettings as v3 and v4 wrote them (no acceleration).
+    struct SolverSettingsV4
+    {
+      double       time_step, friction, tolerance, max_to_mean_ratio;
+      unsigned int max_sweeps;
+      bool         alternate_directions;
+      SweepOrder   sweep_order;
+      double       relaxation, neighbour_margin, contact_alert;
+      double       overlap_recovery, periodic_width;
+    };
+
+    void
+    read_settings(std::istream &in, SolverSettings &s, bool v5)
+    {
+      if (v5)
+        return binary::read_struct(in, s);
+      SolverSettingsV4 old;
+      binary::read_struct(in, old);
+      s                      = SolverSettings();
+      s.time_step            = old.time_step;
+      s.friction             = old.friction;
+      s.tolerance            = old.tolerance;
+      s.max_to_mean_ratio    = old.max_to_mean_ratio;
+      s.max_sweeps           = old.max_sweeps;
+      s.alternate_directions = old.alternate_directions;
+      s.sweep_order          = old.sweep_order;
+      s.relaxation           = old.relaxation;
+      s.neighbour_margin     = old.neighbour_margin;
+      s.contact_alert        = old.contact_alert;
+      s.overlap_recovery     = old.overlap_recovery;
+      s.periodic_width       = old.periodic_width;
+    }
 
     /// One member of every record, written as the array it was before the
     /// records were packed: the checkpoint format does not depend on the
@@ -1015,9 +1150,10 @@ namespace cohflow::dem
   void
   ContactDynamics::load_state(std::istream &in)
   {
-    const bool v3 =
-      binary::expect_tag_among(in, {engine_tag, engine_tag_v3}) == 1;
-    binary::read_struct(in, settings_);
+    const auto version =
+      binary::expect_tag_among(in, {engine_tag, engine_tag_v4, engine_tag_v3});
+    const bool v3 = version == 2;
+    read_settings(in, settings_, version == 0);
     binary::read(in, adhesion_on_);
     binary::read(in, chi_);
     binary::read(in, adhesion_gap_tolerance_);

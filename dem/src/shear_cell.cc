@@ -145,6 +145,7 @@ namespace cohflow::dem
       s.alternate_directions = p.alternate_sweep_directions;
       s.relaxation           = p.relaxation;
       s.sweep_order          = p.sweep_order;
+      s.acceleration         = p.acceleration;
       s.neighbour_margin     = p.neighbour_margin;
       s.contact_alert        = p.contact_alert;
       s.periodic_width       = width;
@@ -635,6 +636,7 @@ namespace cohflow::dem
       parameters_.alternate_sweep_directions;
     engine_.settings().relaxation = parameters_.relaxation;
     engine_.set_sweep_order(parameters_.sweep_order);
-    prepared_ = true;
+    engine_.settings().acceleration = parameters_.acceleration;
+    prepared_                       = true;
   }
 } // namespace cohflow::dem

@@ -419,3 +419,72 @@ TEST(ContactDynamics, SweepHistogramBinsByPowersOfTwo)
             "[1,2): 12.5% [2,4): 25% [4,8): 25% [8,16): 12.5% "
             "[1024,2048): 12.5% [32768,inf): 12.5%");
 }
+
+namespace
+{
+  /// A vertical column of @p n unit disks resting on a fixed one under unit
+  /// gravity, at rest and exactly touching: after one step every disk is
+  /// at rest and contact k (from the bottom) carries the weight of the
+  /// n - k disks above it.
+  struct Column
+  {
+    ContactDynamics engine;
+    int             n;
+
+    Column(const SolverSettings &settings, int n_disks)
+      : engine(settings)
+      , n(n_disks)
+    {
+      const auto floor = engine.add_disk({0.0, -0.5}, 0.5, 1.0);
+      for (const Dof dof : {Dof::x, Dof::y, Dof::rotation})
+        engine.impose_velocity(floor, dof, 0.0);
+      for (int k = 0; k < n; ++k)
+        engine.add_disk({0.0, 0.5 + k}, 0.5, 1.0);
+      engine.enable_gravity({0.0, -1.0});
+    }
+  };
+} // namespace
+
+TEST(ContactDynamics, ConjugateGradientSettlesAColumnInFewerSweeps)
+{
+  // Gauss-Seidel carries the load down a chain of n contacts in O(n^2)
+  // sweeps; the conjugate directions in O(n). Both must reach the static
+  // forces: the last sweep's change is below 1e-11 of the mean, and the
+  // error left is at most that over (1 - contraction), ~n^2 1e-11 = 1e-8.
+  const int    n    = 30;
+  const double mass = pi * 0.25;
+  unsigned int sweeps[2];
+  for (const auto acceleration :
+       {Acceleration::none, Acceleration::conjugate_gradient})
+    {
+      SCOPED_TRACE(acceleration_name(acceleration));
+      auto settings         = tight_settings();
+      settings.tolerance    = 1e-11;
+      settings.max_sweeps   = 200000;
+      settings.acceleration = acceleration;
+      Column column(settings, n);
+      column.engine.step();
+      ASSERT_TRUE(column.engine.last_step().converged);
+      sweeps[static_cast<int>(acceleration)] = column.engine.last_step().sweeps;
+      const auto s                           = column.engine.snapshot();
+      ASSERT_EQ(s.contacts.size(), static_cast<std::size_t>(n));
+      for (const auto &c : s.contacts)
+        {
+          const auto   upper = std::max(c.i, c.j); // disk 0 is the floor
+          const double above = n - static_cast<int>(upper) + 1;
+          EXPECT_NEAR(c.f_n, above * mass, 1e-6 * n * mass) << upper;
+          EXPECT_NEAR(c.f_t, 0.0, 1e-12);
+        }
+      for (std::size_t d = 1; d < s.n_disks(); ++d)
+        EXPECT_LT(s.velocity[d].norm(), 1e-6) << d;
+    }
+  EXPECT_LT(3 * sweeps[1], sweeps[0])
+    << "plain " << sweeps[0] << ", conjugate gradient " << sweeps[1];
+}
+
+TEST(ContactDynamics, AccelerationNamesRoundTrip)
+{
+  for (const auto a : {Acceleration::none, Acceleration::conjugate_gradient})
+    EXPECT_EQ(acceleration_from_name(acceleration_name(a)), a);
+  EXPECT_THROW(acceleration_from_name("multigrid"), std::invalid_argument);
+}

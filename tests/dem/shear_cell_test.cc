@@ -147,13 +147,17 @@ TEST(ShearCell, ShortShearRunsWithAndWithoutAdhesion)
 
 TEST(ShearCell, ResumedRunIsBitIdentical)
 {
-  // Dry, and cohesive under contact history (the pairs' bonds are state).
-  auto cohesive           = tiny_cell();
-  cohesive.adhesion_index = 10;
-  cohesive.adhesion_rule  = AdhesionRule::contact_history;
-  for (const auto &parameters : {tiny_cell(), cohesive})
+  // Dry, cohesive under contact history (the pairs' bonds are state), and
+  // cohesive with the conjugate-gradient NLGS (its directions are not).
+  auto cohesive            = tiny_cell();
+  cohesive.adhesion_index  = 10;
+  cohesive.adhesion_rule   = AdhesionRule::contact_history;
+  auto accelerated         = cohesive;
+  accelerated.acceleration = Acceleration::conjugate_gradient;
+  for (const auto &parameters : {tiny_cell(), cohesive, accelerated})
     {
       SCOPED_TRACE(parameters.adhesion_index);
+      SCOPED_TRACE(acceleration_name(parameters.acceleration));
       ShearCell reference(parameters);
       reference.prepare();
       advance(reference, 100);
@@ -246,6 +250,29 @@ TEST(ShearCell, VersionTwoCheckpointResumesBitIdentically)
                 std::string::npos)
         << e.what();
     }
+}
+
+TEST(ShearCell, VersionFourEngineCheckpointResumesBitIdentically)
+{
+  // tests/dem/data/shear_cell_v3_engine_v4.checkpoint: tiny_cell() at
+  // eta = 10 under contact history after prepare() and 100 steps, written
+  // by 9d78c4b (engine v4: settings without the NLGS acceleration).
+  auto cohesive           = tiny_cell();
+  cohesive.adhesion_index = 10;
+  cohesive.adhesion_rule  = AdhesionRule::contact_history;
+  std::ifstream old(COHFLOW_SOURCE_DIR
+                    "/tests/dem/data/shear_cell_v3_engine_v4.checkpoint",
+                    std::ios::binary);
+  ASSERT_TRUE(old) << "fixture missing";
+  ShearCell resumed(cohesive);
+  resumed.load_state(old);
+  EXPECT_EQ(resumed.engine().settings().acceleration, Acceleration::none);
+  advance(resumed, 150);
+
+  ShearCell reference(cohesive);
+  reference.prepare();
+  advance(reference, 250);
+  expect_identical(reference.snapshot(), resumed.snapshot());
 }
 
 TEST(ShearCell, AreaFractionLawGivesMostlySmallDisks)

@@ -44,6 +44,26 @@ namespace cohflow::dem
     by_height = 1
   };
 
+  /// What the NLGS iteration adds to the plain sweeps.
+  enum class Acceleration : unsigned int
+  {
+    none = 0,
+    /// Nonsmooth nonlinear conjugate gradient (Silcowitz, Niebe & Erleben
+    /// 2010): each sweep's impulse change is taken as a preconditioned
+    /// residual and the iterate moves on along a Fletcher-Reeves
+    /// conjugate direction, restarted when the change grows.
+    conjugate_gradient = 1
+  };
+
+  /// "none" or "conjugate gradient" (the parameter-file names).
+  std::string
+  acceleration_name(Acceleration acceleration);
+
+  /// Inverse of acceleration_name(); throws std::invalid_argument listing
+  /// the names.
+  Acceleration
+  acceleration_from_name(const std::string &name);
+
   /// Which pairs may pull: the shifted Signorini graph (tension down to
   /// -f_c) applies to a pair only while this rule calls it "at contact".
   enum class AdhesionRule : unsigned int
@@ -89,7 +109,8 @@ namespace cohflow::dem
     SweepOrder sweep_order = SweepOrder::by_height;
     /// Over-relaxation of each local update, projected back onto the
     /// Coulomb cone; 1 is plain NLGS.
-    double relaxation = 1.0;
+    double       relaxation   = 1.0;
+    Acceleration acceleration = Acceleration::none;
     /// Verlet margin: pairs closer than this (gap) are kept; the list is
     /// rebuilt when a disk has moved more than half of it.
     double neighbour_margin = 0.2;
@@ -436,6 +457,20 @@ namespace cohflow::dem
       for_each(F &&f, G &&field);
     };
 
+    /// Scratch of the conjugate-gradient acceleration, per contact: the
+    /// last sweep's impulse change and the search direction.
+    struct ConjugateState
+    {
+      double dr_n = 0, dr_t = 0, p_n = 0, p_t = 0;
+    };
+    /// Per body: the velocities before the sweep and the direction's
+    /// velocity change M^-1 H^T p.
+    struct BodyDirection
+    {
+      BodyState before;
+      double    px = 0, py = 0, pw = 0;
+    };
+
     struct SweepResult
     {
       double      sum_dr2 = 0, max_dr2 = 0, sum_abs_rn = 0;
@@ -490,12 +525,25 @@ namespace cohflow::dem
     geometry(std::size_t k) const;
     void
     apply_impulse(const ContactGeometry &g, double dr_n, double dr_t);
-    template <bool adhesion>
+    /// One NLGS sweep; with @p record (the acceleration), each contact first
+    /// takes @p beta times its search direction and its impulse change is
+    /// kept in conjugate_.
+    template <bool adhesion, bool record = false>
     SweepResult
-    sweep(bool forward);
+    sweep(bool forward, double beta = 0);
     template <bool adhesion>
     void
     solve_contact_problem();
+    template <bool adhesion>
+    bool
+    iterate_plain(StepStatistics &stats);
+    template <bool adhesion>
+    bool
+    iterate_conjugate(StepStatistics &stats);
+    /// Moves every body by @p beta times its share of the search direction
+    /// and updates that share to the last sweep's change plus the move.
+    void
+    correct_bodies(double beta);
     template <bool adhesion, bool gravity>
     void
     step_with();
@@ -524,13 +572,15 @@ namespace cohflow::dem
     bool            gravity_on_             = false;
     Eigen::Vector2d gravity_{0, 0};
 
-    double         time_        = 0;
-    bool           pairs_valid_ = false;
-    BodyArrays     body_;
-    DiskArrays     disk_;
-    PairArrays     pair_;
-    ContactArrays  contact_;
-    StepStatistics last_step_;
-    SolverSummary  summary_;
+    double                      time_        = 0;
+    bool                        pairs_valid_ = false;
+    BodyArrays                  body_;
+    DiskArrays                  disk_;
+    PairArrays                  pair_;
+    ContactArrays               contact_;
+    std::vector<ConjugateState> conjugate_;      ///< not part of the state
+    std::vector<BodyDirection>  body_direction_; ///< not part of the state
+    StepStatistics              last_step_;
+    SolverSummary               summary_;
   };
 } // namespace cohflow::dem

@@ -60,10 +60,12 @@ namespace cohflow::dem
     bool         alternate_sweep_directions = false;
     /// NLGS over-relaxation in (0, 2), projected on the cone; 1 is plain
     /// NLGS (docs/performance.md: 1.4 halves the sweeps per step).
-    double     relaxation       = 1.0;
-    SweepOrder sweep_order      = SweepOrder::by_height;
-    double     neighbour_margin = 0.1;
-    double     contact_alert    = 0.02;
+    double     relaxation  = 1.0;
+    SweepOrder sweep_order = SweepOrder::by_height;
+    /// NLGS acceleration (SolverSettings::acceleration).
+    Acceleration acceleration     = Acceleration::none;
+    double       neighbour_margin = 0.1;
+    double       contact_alert    = 0.02;
     /// Which pairs adhesion acts on (AdhesionRule), with this gap: the
     /// capture range of the gap-tolerance rule, the break distance of the
     /// contact-history rule.
@@ -265,8 +267,8 @@ namespace cohflow::dem
     /// parameters and loaded with it continues bit-identically. The run
     /// length, record interval and the NLGS controls (tolerance,
     /// max_sweeps, alternate_sweep_directions) are taken from the loading
-    /// cell's parameters, so a study can vary them from one state; so is
-    /// the relaxation.
+    /// cell's parameters, so a study can vary them from one state; so are
+    /// the relaxation, sweep order and acceleration.
     void
     save_state(std::ostream &out) const;
     /// Throws std::runtime_error for a foreign or corrupt checkpoint or one
