@@ -35,6 +35,8 @@
 #include <coupling/output_directory.h>
 #include <coupling/rheology_analytic.h>
 
+#include <Epetra_MultiVector.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -263,6 +265,8 @@ namespace cohflow::continuum
     roundoff_floor() const;
     TrilinosWrappers::PreconditionAMG::AdditionalData
     amg_data() const;
+    void
+    initialize_amg(TrilinosWrappers::PreconditionAMG &preconditioner) const;
     unsigned int
     solve(double relative_tolerance);
     bool
@@ -560,6 +564,9 @@ namespace cohflow::continuum
     FullMatrix<double>          cell_matrix(dofs_per_cell, dofs_per_cell);
     dealii::Vector<double>      cell_rhs(dofs_per_cell);
     std::vector<Tensor<1, dim>> grad_u(n_q), grad_du(n_q);
+    std::vector<Tensor<1, dim>> grad_phi(dofs_per_cell);
+    dealii::Vector<double>      u_local(dofs_per_cell), du_local(dofs_per_cell);
+    std::vector<double>         w_phi(dofs_per_cell), m_phi(dofs_per_cell);
     std::vector<types::global_dof_index> dofs(dofs_per_cell);
     const double                         safety = problem.solver.tangent_safety;
     const double                         f      = scene.body_force;
@@ -585,9 +592,22 @@ namespace cohflow::continuum
       if (cell->is_locally_owned())
         {
           fe_values.reinit(cell);
-          fe_values.get_function_gradients(u, grad_u);
+          // As FEValues::get_function_gradients(), without its temporary
+          // vector per call (an allocation per cell and field).
+          cell->get_dof_values(u, u_local);
           if (update)
-            fe_values.get_function_gradients(*update, grad_du);
+            cell->get_dof_values(*update, du_local);
+          for (unsigned int q = 0; q < n_q; ++q)
+            {
+              grad_u[q] = grad_du[q] = Tensor<1, dim>();
+              for (unsigned int j = 0; j < dofs_per_cell; ++j)
+                {
+                  const auto &grad_j = fe_values.shape_grad(j, q);
+                  grad_u[q] += u_local[j] * grad_j;
+                  if (update)
+                    grad_du[q] += du_local[j] * grad_j;
+                }
+            }
           cell_matrix = 0;
           cell_rhs    = 0;
           for (unsigned int q = 0; q < n_q; ++q)
@@ -668,26 +688,32 @@ namespace cohflow::continuum
                 }
               const double JxW = fe_values.JxW(q);
               const double ce  = 0.5 * c * v.viscosity;
+              // The projections of each shape gradient once per point: the
+              // (i, j) loop is then products only, and the symmetric
+              // tangent is filled on and below the diagonal.
+              for (unsigned int j = 0; j < dofs_per_cell; ++j)
+                {
+                  grad_phi[j] = fe_values.shape_grad(j, q);
+                  w_phi[j]    = w * grad_phi[j];
+                  m_phi[j]    = m * grad_phi[j];
+                }
               for (unsigned int i = 0; i < dofs_per_cell; ++i)
                 {
-                  const auto &grad_i = fe_values.shape_grad(i, q);
-                  cell_rhs(i) -= (v.viscosity * grad_u[q] * grad_i -
+                  cell_rhs(i) -= (v.viscosity * grad_u[q] * grad_phi[i] -
                                   f * fe_values.shape_value(i, q)) *
                                  JxW;
                   if (with_matrix)
-                    {
-                      const double wi = w * grad_i, mi = m * grad_i;
-                      for (unsigned int j = 0; j < dofs_per_cell; ++j)
-                        {
-                          const auto &grad_j = fe_values.shape_grad(j, q);
-                          cell_matrix(i, j) +=
-                            (v.viscosity * grad_i * grad_j -
-                             ce * (wi * (m * grad_j) + mi * (w * grad_j))) *
-                            JxW;
-                        }
-                    }
+                    for (unsigned int j = 0; j <= i; ++j)
+                      cell_matrix(i, j) +=
+                        (v.viscosity * grad_phi[i] * grad_phi[j] -
+                         ce * (w_phi[i] * m_phi[j] + m_phi[i] * w_phi[j])) *
+                        JxW;
                 }
             }
+          if (with_matrix)
+            for (unsigned int i = 0; i < dofs_per_cell; ++i)
+              for (unsigned int j = i + 1; j < dofs_per_cell; ++j)
+                cell_matrix(i, j) = cell_matrix(j, i);
           cell->get_dof_indices(dofs);
           if (with_matrix)
             constraints.distribute_local_to_global(
@@ -760,6 +786,20 @@ namespace cohflow::continuum
     return data;
   }
 
+  // ML checks every key of its parameter list against the full list of
+  // valid ones at each setup (7 % of the default scene's nonlinear solve,
+  // callgrind); the keys here are deal.II's own, so the check is skipped.
+  void
+  ShearFlow::Implementation::initialize_amg(
+    TrilinosWrappers::PreconditionAMG &preconditioner) const
+  {
+    Teuchos::ParameterList              parameters;
+    std::unique_ptr<Epetra_MultiVector> constant_modes;
+    amg_data().set_parameters(parameters, constant_modes, system_matrix);
+    parameters.set("ML validate parameter list", false);
+    preconditioner.initialize(system_matrix, parameters);
+  }
+
   // CG + algebraic multigrid on the (symmetric positive definite) system to
   // @p relative_tolerance; a direct solve if CG stalls on a badly
   // conditioned plug. Cost control, measured as it goes (amg_rate: CG
@@ -784,7 +824,7 @@ namespace cohflow::continuum
       TimerOutput::Scope t(*timer, "AMG setup");
       const auto         t0 = std::chrono::steady_clock::now();
       amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
-      amg->initialize(system_matrix, amg_data());
+      initialize_amg(*amg);
       amg_stale = false;
       // Decisions below depend on timings: the same on every rank.
       amg_setup_time = Utilities::MPI::max(seconds_since(t0), comm);
@@ -1208,7 +1248,7 @@ namespace cohflow::continuum
     dual_reset         = true; // the plain tangent at the solution
     assemble_system(solution, Linearization::newton, true);
     TrilinosWrappers::PreconditionAMG fresh;
-    fresh.initialize(system_matrix, amg_data());
+    initialize_amg(fresh);
     SolverControl control(5000,
                           problem.solver.linear_tolerance *
                             system_rhs.l2_norm(),
