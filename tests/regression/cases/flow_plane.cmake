@@ -12,7 +12,7 @@ cohflow_regression(flow_plane_periodic_mpi VERB flow RANKS 2
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_plane_periodic.prm
   ABS 1e-6 REL 1e-6)
 # README command (1): the same plane with the law fitted in the shipped DEM
-# campaign table ("DEM table fit", data/rheology/paper_np1000/table.h5),
+# campaign table ("DEM table fit", data/rheology/paper_np1000_history/table.h5),
 # run from the repository root as the README does. Tolerances as above.
 cohflow_regression(flow_plane_dem_fit VERB flow FROM_SOURCE_DIR
   PRM ${PROJECT_SOURCE_DIR}/data/scenes/inclined_plane_dem.prm
