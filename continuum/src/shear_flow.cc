@@ -788,7 +788,8 @@ namespace cohflow::continuum
 
   // ML checks every key of its parameter list against the full list of
   // valid ones at each setup (7 % of the default scene's nonlinear solve,
-  // callgrind); the keys here are deal.II's own, so the check is skipped.
+  // callgrind); the keys here are deal.II's own, so the check is skipped
+  // (a key added here by hand is not checked: spell it as ML does).
   void
   ShearFlow::Implementation::initialize_amg(
     TrilinosWrappers::PreconditionAMG &preconditioner) const

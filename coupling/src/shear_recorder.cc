@@ -1,9 +1,40 @@
 #include <coupling/shear_recorder.h>
 
 #include <algorithm>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace cohflow::coupling
 {
+  namespace
+  {
+    /// What a record adds to record_columns(), in this order.
+    constexpr const char *solver_columns[] = {"p_instant",
+                                              "nominal_inertial_number",
+                                              "bulk_packing_fraction",
+                                              "max_overlap",
+                                              "nlgs_steps",
+                                              "nlgs_mean_sweeps",
+                                              "nlgs_max_sweeps",
+                                              "nlgs_worst_max_residual",
+                                              "nlgs_steps_not_converged"};
+
+    std::vector<std::string>
+    recorder_columns()
+    {
+      std::vector<std::string> names;
+      for (const auto &[name, value] :
+           record_columns(0, dem::CellMeasurement()))
+        names.push_back(name);
+      names.insert(names.end(),
+                   std::begin(solver_columns),
+                   std::end(solver_columns));
+      return names;
+    }
+  } // namespace
+
   dem::MeasurementSettings
   ShearRecorder::settings_for(const dem::ShearCell    &cell,
                               dem::MeasurementSettings base,
@@ -57,21 +88,22 @@ namespace cohflow::coupling
   {
     const dem::CellMeasurement m =
       dem::measure(snapshot, settings, stress.mean());
-    NamedValues  values = record_columns(cell.strain(), m);
-    const auto  &total  = cell.summary();
-    const double steps  = double(total.steps - steps0);
-    values.insert(values.end(),
-                  {{"p_instant", dem::invariants(m.instant_stress).p},
-                   {"nominal_inertial_number", cell.nominal_inertial_number()},
-                   {"bulk_packing_fraction", cell.bulk_packing_fraction()},
-                   {"max_overlap", cell.max_overlap()},
-                   {"nlgs_steps", steps},
-                   {"nlgs_mean_sweeps",
-                    steps > 0 ? (total.total_sweeps - sweeps0) / steps : 0.0},
-                   {"nlgs_max_sweeps", double(max_sweeps)},
-                   {"nlgs_worst_max_residual", worst_error},
-                   {"nlgs_steps_not_converged",
-                    double(total.steps_not_converged - failures0)}});
+    NamedValues  values          = record_columns(cell.strain(), m);
+    const auto  &total           = cell.summary();
+    const double steps           = double(total.steps - steps0);
+    const double solver_values[] = {
+      dem::invariants(m.instant_stress).p,
+      cell.nominal_inertial_number(),
+      cell.bulk_packing_fraction(),
+      cell.max_overlap(),
+      steps,
+      steps > 0 ? (total.total_sweeps - sweeps0) / steps : 0.0,
+      double(max_sweeps),
+      worst_error,
+      double(total.steps_not_converged - failures0)};
+    static_assert(std::size(solver_values) == std::size(solver_columns));
+    for (std::size_t k = 0; k < std::size(solver_columns); ++k)
+      values.emplace_back(solver_columns[k], solver_values[k]);
     records.append(values, m);
   }
 
@@ -81,9 +113,27 @@ namespace cohflow::coupling
     records.save(out);
   }
 
+  // Records of another build would fail at the first new record, after the
+  // work of a record interval: refuse them at once, naming the difference.
   void
   ShearRecorder::load(std::istream &in)
   {
     records.load(in);
+    if (records.size() == 0)
+      return;
+    const auto  expected = recorder_columns();
+    std::string missing, extra;
+    for (const auto &name : expected)
+      if (!records.has(name))
+        missing += (missing.empty() ? "" : ", ") + name;
+    for (const auto &name : records.names())
+      if (std::find(expected.begin(), expected.end(), name) == expected.end())
+        extra += (extra.empty() ? "" : ", ") + name;
+    if (!missing.empty() || !extra.empty() || records.names() != expected)
+      throw std::runtime_error(
+        "checkpoint: its records were written by a build with other columns" +
+        (missing.empty() ? std::string() : " (missing: " + missing + ")") +
+        (extra.empty() ? std::string() : " (not known here: " + extra + ")") +
+        "; finish the run with that build or start it again");
   }
 } // namespace cohflow::coupling

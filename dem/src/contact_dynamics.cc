@@ -774,7 +774,7 @@ namespace cohflow::dem
     conjugate_.assign(n_contacts(), ConjugateState());
     body_direction_.assign(n_bodies(), BodyDirection());
     for (std::size_t b = 0; b < n_bodies(); ++b)
-      body_direction_[b].before = body_.hot[b];
+      body_direction_[b].remember(body_.hot[b]);
     double beta = 0, previous = 0;
     for (unsigned int s = 0; s < settings_.max_sweeps; ++s)
       {
@@ -783,6 +783,10 @@ namespace cohflow::dem
         const auto result  = sweep<adhesion, true>(forward, beta);
         if (converged(result, stats))
           return true;
+        // Out of sweeps: end on this sweep's output (a correction now would
+        // move the bodies and never reach the contacts).
+        if (s + 1 == settings_.max_sweeps)
+          break;
         beta     = previous > 0 ? result.sum_dr2 / previous : 0.0;
         beta     = beta <= 1 ? beta : 0.0;
         previous = result.sum_dr2;
@@ -798,15 +802,14 @@ namespace cohflow::dem
       {
         BodyState     &v   = body_.hot[b];
         BodyDirection &d   = body_direction_[b];
-        const double   dvx = v.vx - d.before.vx, dvy = v.vy - d.before.vy,
-                     dw = v.omega - d.before.omega;
+        const double   dvx = v.vx - d.vx, dvy = v.vy - d.vy, dw = v.omega - d.w;
         v.vx += beta * d.px;
         v.vy += beta * d.py;
         v.omega += beta * d.pw;
-        d.px     = dvx + beta * d.px;
-        d.py     = dvy + beta * d.py;
-        d.pw     = dw + beta * d.pw;
-        d.before = v;
+        d.px = dvx + beta * d.px;
+        d.py = dvy + beta * d.py;
+        d.pw = dw + beta * d.pw;
+        d.remember(v);
       }
   }
 

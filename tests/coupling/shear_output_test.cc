@@ -5,6 +5,7 @@
 #include <coupling/picture.h>
 #include <coupling/profile_plot.h>
 #include <coupling/shear_output.h>
+#include <coupling/shear_recorder.h>
 #include <coupling/shear_run.h>
 #include <coupling/vtu.h>
 
@@ -148,6 +149,29 @@ TEST(ShearRun, RecordsMustKeepTheirColumns)
   NamedValues other = record_columns(0.2, m);
   other[3].first    = "renamed";
   EXPECT_THROW(series.append(other, m), std::invalid_argument);
+}
+
+TEST(ShearRun, ResumeRefusesRecordsOfAnotherBuild)
+{
+  // A series with record_columns() only: the recorder's solver columns are
+  // missing, as in a checkpoint of a build that did not have them.
+  ShearTimeSeries series;
+  const auto      m = synthetic(0, 1, 0.4, 0.1, 0);
+  series.append(record_columns(0.1, m), m);
+  std::stringstream buffer;
+  series.save(buffer);
+  ShearRecorder recorder(dem::MeasurementSettings(), 0.1);
+  try
+    {
+      recorder.load(buffer);
+      FAIL() << "no exception";
+    }
+  catch (const std::runtime_error &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("missing: p_instant"),
+                std::string::npos)
+        << e.what();
+    }
 }
 
 TEST(ShearOutput, Hdf5FileHoldsSeriesSummaryAndProvenance)

@@ -488,3 +488,37 @@ TEST(ContactDynamics, AccelerationNamesRoundTrip)
     EXPECT_EQ(acceleration_from_name(acceleration_name(a)), a);
   EXPECT_THROW(acceleration_from_name("multigrid"), std::invalid_argument);
 }
+
+TEST(ContactDynamics,
+     ConjugateGradientOutOfSweepsKeepsMomentumAndImpulsesTogether)
+{
+  // Three sweeps cannot settle 30 disks: the step ends unconverged, and the
+  // velocities must still be those the stored impulses give, disk by disk:
+  // v_y = -g h + h (f_below - f_above) / m (a correction applied to the
+  // bodies after the last sweep would break it).
+  const int    n    = 30;
+  const double mass = pi * 0.25, h = 1e-3;
+  auto         settings = tight_settings(h);
+  settings.max_sweeps   = 3;
+  settings.acceleration = Acceleration::conjugate_gradient;
+  Column column(settings, n);
+  column.engine.step();
+  ASSERT_FALSE(column.engine.last_step().converged);
+  const auto          s = column.engine.snapshot();
+  std::vector<double> f_below(s.n_disks(), 0), f_above(s.n_disks(), 0);
+  for (const auto &c : s.contacts)
+    {
+      const auto upper = std::max(c.i, c.j), lower = std::min(c.i, c.j);
+      f_below[upper] += c.f_n;
+      f_above[lower] += c.f_n;
+    }
+  double largest = 0;
+  for (std::size_t d = 1; d < s.n_disks(); ++d)
+    largest = std::max(largest, std::abs(f_below[d] - f_above[d]));
+  EXPECT_GT(largest, 0.1 * mass) << "the impulses did move";
+  for (std::size_t d = 1; d < s.n_disks(); ++d)
+    EXPECT_NEAR(s.velocity[d].y(),
+                -h + h * (f_below[d] - f_above[d]) / mass,
+                1e-12)
+      << d;
+}

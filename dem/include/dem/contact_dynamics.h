@@ -467,8 +467,16 @@ namespace cohflow::dem
     /// velocity change M^-1 H^T p.
     struct BodyDirection
     {
-      BodyState before;
-      double    px = 0, py = 0, pw = 0;
+      double vx = 0, vy = 0, w = 0; ///< before the sweep
+      double px = 0, py = 0, pw = 0;
+
+      void
+      remember(const BodyState &v)
+      {
+        vx = v.vx;
+        vy = v.vy;
+        w  = v.omega;
+      }
     };
 
     struct SweepResult
