@@ -563,7 +563,6 @@ namespace cohflow::continuum
     const unsigned int          n_q           = quadrature.size();
     FullMatrix<double>          cell_matrix(dofs_per_cell, dofs_per_cell);
     dealii::Vector<double>      cell_rhs(dofs_per_cell);
-    std::vector<Tensor<1, dim>> grad_u(n_q), grad_du(n_q);
     std::vector<Tensor<1, dim>> grad_phi(dofs_per_cell);
     dealii::Vector<double>      u_local(dofs_per_cell), du_local(dofs_per_cell);
     std::vector<double>         w_phi(dofs_per_cell), m_phi(dofs_per_cell);
@@ -592,41 +591,39 @@ namespace cohflow::continuum
       if (cell->is_locally_owned())
         {
           fe_values.reinit(cell);
-          // As FEValues::get_function_gradients(), without its temporary
-          // vector per call (an allocation per cell and field).
+          // The gradients at each point are summed from these below, with
+          // the shape gradients the tangent uses (FEValues::
+          // get_function_gradients() allocates a vector per call).
           cell->get_dof_values(u, u_local);
           if (update)
             cell->get_dof_values(*update, du_local);
-          for (unsigned int q = 0; q < n_q; ++q)
-            {
-              grad_u[q] = grad_du[q] = Tensor<1, dim>();
-              for (unsigned int j = 0; j < dofs_per_cell; ++j)
-                {
-                  const auto &grad_j = fe_values.shape_grad(j, q);
-                  grad_u[q] += u_local[j] * grad_j;
-                  if (update)
-                    grad_du[q] += du_local[j] * grad_j;
-                }
-            }
           cell_matrix = 0;
           cell_rhs    = 0;
           for (unsigned int q = 0; q < n_q; ++q)
             {
-              const double gd = grad_u[q].norm();
+              Tensor<1, dim> grad_u, grad_du;
+              for (unsigned int j = 0; j < dofs_per_cell; ++j)
+                {
+                  grad_phi[j] = fe_values.shape_grad(j, q);
+                  grad_u += u_local[j] * grad_phi[j];
+                  if (update)
+                    grad_du += du_local[j] * grad_phi[j];
+                }
+              const double gd = grad_u.norm();
               const double p  = scene.pressure(fe_values.quadrature_point(q));
               const auto   v  = law.viscosity(gd, p, epsilon);
               const double gr = v.regularized_rate;
               clamped_points += v.stress.ic_clamped;
               // A trial u0 + lambda du: the accepted state's gradient.
               const Tensor<1, dim> grad0 =
-                update ? grad_u[q] - lambda * grad_du[q] : grad_u[q];
+                update ? grad_u - lambda * grad_du : grad_u;
               // |grad u| along the segment from the accepted state is
               // convex in lambda: its largest value is at an end.
               if (update && track_convexity &&
                   (v.dstress_drate < 0 ||
                    std::max(gd, grad0.norm()) >= first_decreasing_rate(p)))
                 ++nonconvex_points;
-              const Tensor<1, dim> m = grad_u[q] / gr;
+              const Tensor<1, dim> m = grad_u / gr;
               Tensor<1, dim>       w = m;
               if (primal_dual)
                 {
@@ -641,7 +638,7 @@ namespace cohflow::continuum
                       const Tensor<1, dim> m0 = grad0 / gr0;
                       const Tensor<1, dim> w0 = dual[index];
                       const Tensor<1, dim> dw =
-                        (m0 - w0) + (grad_du[q] - w0 * (m0 * grad_du[q])) / gr0;
+                        (m0 - w0) + (grad_du - w0 * (m0 * grad_du)) / gr0;
                       // (u, w) move together along their joint Newton
                       // direction, with the step length of the line search,
                       // unless the step was cut below 0.1 (four halvings
@@ -693,13 +690,12 @@ namespace cohflow::continuum
               // tangent is filled on and below the diagonal.
               for (unsigned int j = 0; j < dofs_per_cell; ++j)
                 {
-                  grad_phi[j] = fe_values.shape_grad(j, q);
-                  w_phi[j]    = w * grad_phi[j];
-                  m_phi[j]    = m * grad_phi[j];
+                  w_phi[j] = w * grad_phi[j];
+                  m_phi[j] = m * grad_phi[j];
                 }
               for (unsigned int i = 0; i < dofs_per_cell; ++i)
                 {
-                  cell_rhs(i) -= (v.viscosity * grad_u[q] * grad_phi[i] -
+                  cell_rhs(i) -= (v.viscosity * grad_u * grad_phi[i] -
                                   f * fe_values.shape_value(i, q)) *
                                  JxW;
                   if (with_matrix)

@@ -119,9 +119,9 @@ namespace cohflow::coupling
   ShearRecorder::load(std::istream &in)
   {
     records.load(in);
-    if (records.size() == 0)
+    const auto expected = recorder_columns();
+    if (records.size() == 0 || records.names() == expected)
       return;
-    const auto  expected = recorder_columns();
     std::string missing, extra;
     for (const auto &name : expected)
       if (!records.has(name))
@@ -129,11 +129,10 @@ namespace cohflow::coupling
     for (const auto &name : records.names())
       if (std::find(expected.begin(), expected.end(), name) == expected.end())
         extra += (extra.empty() ? "" : ", ") + name;
-    if (!missing.empty() || !extra.empty() || records.names() != expected)
-      throw std::runtime_error(
-        "checkpoint: its records were written by a build with other columns" +
-        (missing.empty() ? std::string() : " (missing: " + missing + ")") +
-        (extra.empty() ? std::string() : " (not known here: " + extra + ")") +
-        "; finish the run with that build or start it again");
+    throw std::runtime_error(
+      "checkpoint: its records were written by a build with other columns" +
+      (missing.empty() ? std::string() : " (missing: " + missing + ")") +
+      (extra.empty() ? std::string() : " (not known here: " + extra + ")") +
+      "; finish the run with that build or start it again");
   }
 } // namespace cohflow::coupling
