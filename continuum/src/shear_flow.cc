@@ -554,18 +554,20 @@ namespace cohflow::continuum
     // 6-22 % fewer instructions, the same nonlinear / linear ratio, but the
     // periodic strip at 263 425 DoFs then stagnated at 1.1x its round-off
     // floor instead of below it (docs/performance.md).
-    const QGauss<dim>           quadrature(fe.degree + 2);
-    FEValues<dim>               fe_values(fe,
+    const QGauss<dim>      quadrature(fe.degree + 2);
+    FEValues<dim>          fe_values(fe,
                             quadrature,
                             update_values | update_gradients |
                               update_quadrature_points | update_JxW_values);
-    const unsigned int          dofs_per_cell = fe.n_dofs_per_cell();
-    const unsigned int          n_q           = quadrature.size();
-    FullMatrix<double>          cell_matrix(dofs_per_cell, dofs_per_cell);
-    dealii::Vector<double>      cell_rhs(dofs_per_cell);
-    std::vector<Tensor<1, dim>> grad_phi(dofs_per_cell);
-    dealii::Vector<double>      u_local(dofs_per_cell), du_local(dofs_per_cell);
-    std::vector<double>         w_phi(dofs_per_cell), m_phi(dofs_per_cell);
+    const unsigned int     dofs_per_cell = fe.n_dofs_per_cell();
+    const unsigned int     n_q           = quadrature.size();
+    FullMatrix<double>     cell_matrix(dofs_per_cell, dofs_per_cell);
+    dealii::Vector<double> cell_rhs(dofs_per_cell);
+    // Shape gradients by component (gx, gy) and their images under the
+    // point's 2x2 tangent (tx, ty): plain arrays the compiler vectorizes.
+    std::vector<double>    gx(dofs_per_cell), gy(dofs_per_cell);
+    std::vector<double>    tx(dofs_per_cell), ty(dofs_per_cell);
+    dealii::Vector<double> u_local(dofs_per_cell), du_local(dofs_per_cell);
     std::vector<types::global_dof_index> dofs(dofs_per_cell);
     const double                         safety = problem.solver.tangent_safety;
     const double                         f      = scene.body_force;
@@ -604,10 +606,12 @@ namespace cohflow::continuum
               Tensor<1, dim> grad_u, grad_du;
               for (unsigned int j = 0; j < dofs_per_cell; ++j)
                 {
-                  grad_phi[j] = fe_values.shape_grad(j, q);
-                  grad_u += u_local[j] * grad_phi[j];
+                  const Tensor<1, dim> &g = fe_values.shape_grad(j, q);
+                  gx[j]                   = g[0];
+                  gy[j]                   = g[1];
+                  grad_u += u_local[j] * g;
                   if (update)
-                    grad_du += du_local[j] * grad_phi[j];
+                    grad_du += du_local[j] * g;
                 }
               const double gd = grad_u.norm();
               const double p  = scene.pressure(fe_values.quadrature_point(q));
@@ -683,27 +687,34 @@ namespace cohflow::continuum
                       ++safeguarded_points;
                     }
                 }
-              const double JxW = fe_values.JxW(q);
-              const double ce  = 0.5 * c * v.viscosity;
-              // The projections of each shape gradient once per point: the
-              // (i, j) loop is then products only, and the symmetric
-              // tangent is filled on and below the diagonal.
-              for (unsigned int j = 0; j < dofs_per_cell; ++j)
-                {
-                  w_phi[j] = w * grad_phi[j];
-                  m_phi[j] = m * grad_phi[j];
-                }
+              // The point's contribution is grad phi_i . A grad phi_j with
+              // the symmetric A = JxW (eta I - ce (w (x) m + m (x) w)): A is
+              // applied to each shape gradient once (tx, ty), so each entry
+              // of the lower triangle costs two multiply-adds per point.
+              const double JxW  = fe_values.JxW(q);
+              const double ce   = 0.5 * c * v.viscosity;
+              const double a_xx = JxW * (v.viscosity - 2 * ce * w[0] * m[0]);
+              const double a_xy = -JxW * ce * (w[0] * m[1] + w[1] * m[0]);
+              const double a_yy = JxW * (v.viscosity - 2 * ce * w[1] * m[1]);
+              const double sx   = JxW * v.viscosity * grad_u[0];
+              const double sy   = JxW * v.viscosity * grad_u[1];
+              const double fJxW = f * JxW;
               for (unsigned int i = 0; i < dofs_per_cell; ++i)
+                cell_rhs(i) += fJxW * fe_values.shape_value(i, q) -
+                               (sx * gx[i] + sy * gy[i]);
+              if (with_matrix)
                 {
-                  cell_rhs(i) -= (v.viscosity * grad_u * grad_phi[i] -
-                                  f * fe_values.shape_value(i, q)) *
-                                 JxW;
-                  if (with_matrix)
-                    for (unsigned int j = 0; j <= i; ++j)
-                      cell_matrix(i, j) +=
-                        (v.viscosity * grad_phi[i] * grad_phi[j] -
-                         ce * (w_phi[i] * m_phi[j] + m_phi[i] * w_phi[j])) *
-                        JxW;
+                  for (unsigned int j = 0; j < dofs_per_cell; ++j)
+                    {
+                      tx[j] = a_xx * gx[j] + a_xy * gy[j];
+                      ty[j] = a_xy * gx[j] + a_yy * gy[j];
+                    }
+                  for (unsigned int i = 0; i < dofs_per_cell; ++i)
+                    {
+                      double *row = &cell_matrix(i, 0);
+                      for (unsigned int j = 0; j <= i; ++j)
+                        row[j] += gx[i] * tx[j] + gy[i] * ty[j];
+                    }
                 }
             }
           if (with_matrix)
@@ -1114,6 +1125,12 @@ namespace cohflow::continuum
         // its budget every time (measured on the default scene: the same
         // AMG setups, 374 -> 304 CG iterations when it is rebuilt at once).
         if (last_lambda < 1)
+          amg_stale = true;
+        // The first Newton tangent after Picard steps is a different
+        // operator (soft along the stress direction where the secant is
+        // stiff): on the Picard hierarchy it took 62 CG iterations at
+        // tolerance 0.1 on the default scene's final mesh.
+        if (k > 0 && mode != mode_of(k - 1))
           amg_stale = true;
         step.linear_iterations = solve(forcing);
 
