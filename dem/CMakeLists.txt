@@ -4,3 +4,28 @@ add_library(cohflow_dem STATIC ${COHFLOW_DEM_SOURCES})
 target_include_directories(cohflow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cohflow_dem PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(cohflow_dem PRIVATE -Wall -Wextra)
+
+# Instruction set of the engine. The NLGS sweep is a chain of dependent
+# multiply-adds: built for x86-64-v3 (AVX2 + FMA: Haswell, Zen and later)
+# it takes 24 % fewer instructions and 15-20 % less time per contact update
+# (docs/performance.md). Off by default: the binary then runs on any x86-64
+# and reproduces the recorded results bit for bit; with it, fused rounding
+# changes the last bits, so trajectories (chaotic) and the DEM regression
+# outputs differ (tests/regression/expected-<arch>/ holds the ones for
+# x86-64-v3).
+set(COHFLOW_DEM_ARCH "" CACHE STRING
+  "-march for the DEM engine (e.g. x86-64-v3); empty: the compiler's default target")
+if(COHFLOW_DEM_ARCH)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=${COHFLOW_DEM_ARCH}" COHFLOW_DEM_ARCH_ACCEPTED)
+  if(NOT COHFLOW_DEM_ARCH_ACCEPTED)
+    message(FATAL_ERROR "COHFLOW_DEM_ARCH=${COHFLOW_DEM_ARCH}: the compiler does not accept -march=${COHFLOW_DEM_ARCH}")
+  endif()
+  target_compile_options(cohflow_dem PRIVATE -march=${COHFLOW_DEM_ARCH})
+  # AVX raises Eigen's static alignment to 32 B: Matrix2d members would be
+  # laid out differently in the engine and in its users built for the
+  # default target. Keep 16 B wherever the engine's headers are seen.
+  target_compile_definitions(cohflow_dem PUBLIC
+    EIGEN_MAX_STATIC_ALIGN_BYTES=16 COHFLOW_DEM_ARCH="${COHFLOW_DEM_ARCH}")
+  message(STATUS "cohflow: DEM engine built with -march=${COHFLOW_DEM_ARCH}")
+endif()

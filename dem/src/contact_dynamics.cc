@@ -713,7 +713,9 @@ namespace cohflow::dem
         const double dr2 = dr_n * dr_n + dr_t * dr_t;
         result.sum_dr2 += dr2;
         result.max_dr2 = std::max(result.max_dr2, dr2);
-        if (r.n != 0 || r.t != 0)
+        // Without adhesion r_n >= 0 and |r_t| <= mu r_n: active iff r_n > 0
+        // (one comparison instead of two NaN-aware ones).
+        if (adhesion ? (r.n != 0 || r.t != 0) : r.n > 0)
           {
             ++result.n_active;
             result.sum_abs_rn += std::abs(r.n);

@@ -97,7 +97,9 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
           engine.velocity(b).x() - engine.velocity(a).x();
         if (pull < 1)
           {
-            EXPECT_EQ(separation_rate, 0.0);
+            // Zero up to the rounding of the free velocity h F / m ~ 1e-3
+            // (an FMA build leaves 1e-20).
+            EXPECT_NEAR(separation_rate, 0.0, 1e-15);
             for (int s = 0; s < 200; ++s)
               engine.step();
             EXPECT_EQ(engine.position(b).x() - engine.position(a).x(), 1.0);

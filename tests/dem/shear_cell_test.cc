@@ -72,6 +72,18 @@ namespace
       }
   }
 
+  // The checkpoint fixtures were written by builds for the default x86-64
+  // target: an uninterrupted run reproduces their steps bit for bit only
+  // with the same arithmetic (an engine built with COHFLOW_DEM_ARCH fuses
+  // multiply-adds).
+#ifdef COHFLOW_DEM_ARCH
+#  define skip_unless_default_arithmetic()                       \
+    GTEST_SKIP() << "engine built with -march=" COHFLOW_DEM_ARCH \
+                    ": the fixture's steps are not reproducible bit for bit"
+#else
+#  define skip_unless_default_arithmetic() static_cast<void>(0)
+#endif
+
   void
   advance(ShearCell &cell, int steps)
   {
@@ -217,6 +229,7 @@ TEST(ShearCell, CheckpointOfOtherPhysicsIsRefused)
 
 TEST(ShearCell, VersionTwoCheckpointResumesBitIdentically)
 {
+  skip_unless_default_arithmetic();
   // tests/dem/data/shear_cell_v2.checkpoint: tiny_cell() after prepare()
   // and 100 steps, written by 64812a7 (raw-struct v2 format, before the size
   // law existed). Reading it must recover the physics check and continue
@@ -254,6 +267,7 @@ TEST(ShearCell, VersionTwoCheckpointResumesBitIdentically)
 
 TEST(ShearCell, VersionFourEngineCheckpointResumesBitIdentically)
 {
+  skip_unless_default_arithmetic();
   // tests/dem/data/shear_cell_v3_engine_v4.checkpoint: tiny_cell() at
   // eta = 10 under contact history after prepare() and 100 steps, written
   // by 9d78c4b (engine v4: settings without the NLGS acceleration).

@@ -3,12 +3,23 @@
 # that the change in output is intended, and say so in the commit message.
 find_program(NUMDIFF numdiff REQUIRED)
 
+# Outputs of real DEM runs depend on the engine's arithmetic: a build with
+# COHFLOW_DEM_ARCH set compares them with expected-<arch>/ (dem/CMakeLists.txt).
+set(COHFLOW_DEM_EXPECTED ${CMAKE_CURRENT_SOURCE_DIR}/expected)
+if(COHFLOW_DEM_ARCH)
+  set(COHFLOW_DEM_EXPECTED ${CMAKE_CURRENT_SOURCE_DIR}/expected-${COHFLOW_DEM_ARCH})
+  if(NOT IS_DIRECTORY ${COHFLOW_DEM_EXPECTED})
+    message(FATAL_ERROR "COHFLOW_DEM_ARCH=${COHFLOW_DEM_ARCH}: no DEM regression outputs recorded for it (${COHFLOW_DEM_EXPECTED})")
+  endif()
+endif()
+
 # cohflow_regression(name VERB v PRM file [RANKS n] [ABS a] [REL r]
-#                    [EXPECT_ERROR regex] [LABELS l...])
+#                    [EXPECT_ERROR regex] [LABELS l...] [DEM])
+# DEM: the output comes from DEM runs (expected files in COHFLOW_DEM_EXPECTED).
 function(cohflow_regression name)
   # FROM_SOURCE_DIR: run in the repository root, as the README does (scenes
   # that name data files by relative path).
-  cmake_parse_arguments(R "FROM_SOURCE_DIR" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR" "LABELS" ${ARGN})
+  cmake_parse_arguments(R "FROM_SOURCE_DIR;DEM" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR" "LABELS" ${ARGN})
   if(NOT R_RANKS)
     set(R_RANKS 1)
   endif()
@@ -18,11 +29,15 @@ function(cohflow_regression name)
   if(NOT R_REL)
     set(R_REL 1e-8)
   endif()
+  set(expected_root ${CMAKE_CURRENT_SOURCE_DIR}/expected)
+  if(R_DEM)
+    set(expected_root ${COHFLOW_DEM_EXPECTED})
+  endif()
   set(args -DCOHFLOW=$<TARGET_FILE:cohflow> -DVERB=${R_VERB}
     -DPRM=${R_PRM} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${name}
     -DRANKS=${R_RANKS} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
     -DNUMDIFF=${NUMDIFF} -DABS=${R_ABS} -DREL=${R_REL}
-    -DEXPECTED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/expected/${name})
+    -DEXPECTED_DIR=${expected_root}/${name})
   if(R_FROM_SOURCE_DIR)
     list(APPEND args -DWORKDIR=${PROJECT_SOURCE_DIR})
   endif()

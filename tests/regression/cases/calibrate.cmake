@@ -5,10 +5,10 @@
 # Cells are bit-reproducible on one build, hence the tight tolerance.
 cohflow_regression(calibrate_tiny VERB calibrate
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
-  ABS 1e-9 REL 1e-7)
+  ABS 1e-9 REL 1e-7 DEM)
 cohflow_regression(calibrate_tiny_mpi VERB calibrate
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
-  RANKS 2 ABS 1e-9 REL 1e-7)
+  RANKS 2 ABS 1e-9 REL 1e-7 DEM)
 
 # Stop after one cell (--max-cells 1), --resume: the same table, and only
 # the three missing cells run in the second session.
@@ -17,7 +17,7 @@ add_test(NAME regression.calibrate_resume
           -DPRM=${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/calibrate_resume
           -DNUMDIFF=${NUMDIFF}
-          -DEXPECTED=${CMAKE_CURRENT_SOURCE_DIR}/expected/calibrate_tiny/table.csv
+          -DEXPECTED=${COHFLOW_DEM_EXPECTED}/calibrate_tiny/table.csv
           -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_resume.cmake)
 set_tests_properties(regression.calibrate_resume PROPERTIES LABELS regression
   TIMEOUT 600)
@@ -29,7 +29,7 @@ add_test(NAME regression.calibrate_kill_mid_cell
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_kill_mid_cell.sh
           $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
           ${CMAKE_CURRENT_BINARY_DIR}/calibrate_kill_mid_cell ${NUMDIFF}
-          ${CMAKE_CURRENT_SOURCE_DIR}/expected/calibrate_tiny/table.csv)
+          ${COHFLOW_DEM_EXPECTED}/calibrate_tiny/table.csv)
 set_tests_properties(regression.calibrate_kill_mid_cell PROPERTIES
   LABELS regression TIMEOUT 600)
 

@@ -5,7 +5,7 @@
 # changes these numbers and the expected file must be renewed on purpose.
 cohflow_regression(shear VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm
-  ABS 1e-9 REL 1e-7)
+  ABS 1e-9 REL 1e-7 DEM)
 
 # Bad parameter files are refused before any work, naming file, line and
 # parameter.
