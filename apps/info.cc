@@ -7,6 +7,7 @@
 #include <petscversion.h>
 
 #include <coupling/version.h>
+#include <dem/build_info.h>
 
 #include <H5public.h>
 #include <Trilinos_version.h>
@@ -53,6 +54,8 @@ namespace cohflow::apps
         << MPI_SUBVERSION << ")\n"
         << "Eigen      " << EIGEN_WORLD_VERSION << '.' << EIGEN_MAJOR_VERSION
         << '.' << EIGEN_MINOR_VERSION << "\n"
-        << "compiler   " << __VERSION__ << "\n";
+        << "compiler   " << __VERSION__ << "\n"
+        << "DEM engine " << dem::engine_instruction_set()
+        << " instruction set (CMake COHFLOW_DEM_ARCH)\n";
   }
 } // namespace cohflow::apps

@@ -687,6 +687,7 @@ namespace cohflow::continuum
                       ++safeguarded_points;
                     }
                 }
+              static_assert(dim == 2, "the 2x2 point tangent below");
               // The point's contribution is grad phi_i . A grad phi_j with
               // the symmetric A = JxW (eta I - ce (w (x) m + m (x) w)): A is
               // applied to each shape gradient once (tx, ty), so each entry

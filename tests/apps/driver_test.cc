@@ -5,11 +5,15 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/patterns.h>
 
+#include <dem/build_info.h>
+
 #include <driver.h>
 #include <gtest/gtest.h>
+#include <info.h>
 #include <parameter_file.h>
 
 #include <fstream>
+#include <sstream>
 
 namespace fs = std::filesystem;
 using namespace cohflow::apps;
@@ -401,4 +405,34 @@ TEST(ParameterFile, ParameterAddedWithANewModelComparesWithTheOldValue)
   EXPECT_EQ(parameter_differences(started, with("contact history"), defaults),
             "Numerics/Adhesion rule: not a parameter when the run started, "
             "contact history now");
+}
+
+TEST(Info, NamesEveryLibraryAndTheEngineInstructionSet)
+{
+  std::ostringstream out;
+  print_info(out);
+  const std::string text = out.str();
+  for (const std::string name : {"cohflow",
+                                 "deal.II",
+                                 "PETSc",
+                                 "Trilinos",
+                                 "p4est",
+                                 "HDF5",
+                                 "MPI",
+                                 "Eigen",
+                                 "compiler"})
+    EXPECT_EQ(text.find('\n' + name + ' ') != std::string::npos ||
+                text.rfind(name + ' ', 0) == 0,
+              true)
+      << name << " missing in:\n"
+      << text;
+#ifdef COHFLOW_DEM_ARCH
+  const std::string engine = COHFLOW_DEM_ARCH;
+#else
+  const std::string engine = "default";
+#endif
+  EXPECT_EQ(cohflow::dem::engine_instruction_set(), engine);
+  EXPECT_NE(text.find("DEM engine " + engine + " instruction set"),
+            std::string::npos)
+    << text;
 }

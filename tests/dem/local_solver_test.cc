@@ -192,3 +192,19 @@ TEST(LocalSolver, ConeProjectionIsTheClosestAdmissibleImpulse)
       EXPECT_NEAR((r.n - p.n) + sign * mu * (r.t - p.t), 0.0, tight);
     }
 }
+
+TEST(LocalSolver, FrictionlessConeProjectionKeepsTheNormalBound)
+{
+  // mu = 0: the cone is the half-line r_n >= -c, r_t = 0. An over-relaxed
+  // opening (omega = 1.4 from r_n = 1 to 0 gives -0.4) must come back to
+  // the bound, with and without adhesion (review of 57ce93c: the test
+  // |r_t| <= mu (r_n + c) read 0 <= -0.0 and let it through).
+  for (const double c : {0.0, 0.2})
+    {
+      const auto p = project_on_cone({-0.4 - c, 0.0}, 0.0, c);
+      EXPECT_EQ(p.n, -c);
+      EXPECT_EQ(p.t, 0.0);
+      const auto inside = project_on_cone({0.7, 0.0}, 0.0, c);
+      EXPECT_EQ(inside.n, 0.7);
+    }
+}

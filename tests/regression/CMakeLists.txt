@@ -5,11 +5,14 @@ find_program(NUMDIFF numdiff REQUIRED)
 
 # Outputs of real DEM runs depend on the engine's arithmetic: a build with
 # COHFLOW_DEM_ARCH set compares them with expected-<arch>/ (dem/CMakeLists.txt).
+# An intended change of the engine renews expected/ and every expected-<arch>/
+# (build with that option, check, copy).
 set(COHFLOW_DEM_EXPECTED ${CMAKE_CURRENT_SOURCE_DIR}/expected)
 if(COHFLOW_DEM_ARCH)
   set(COHFLOW_DEM_EXPECTED ${CMAKE_CURRENT_SOURCE_DIR}/expected-${COHFLOW_DEM_ARCH})
   if(NOT IS_DIRECTORY ${COHFLOW_DEM_EXPECTED})
-    message(FATAL_ERROR "COHFLOW_DEM_ARCH=${COHFLOW_DEM_ARCH}: no DEM regression outputs recorded for it (${COHFLOW_DEM_EXPECTED})")
+    message(WARNING "COHFLOW_DEM_ARCH=${COHFLOW_DEM_ARCH}: no DEM regression outputs are recorded for it (${COHFLOW_DEM_EXPECTED}); the DEM comparisons (shear, calibrate_tiny*, calibrate_resume, calibrate_kill_mid_cell) are not registered")
+    set(COHFLOW_DEM_EXPECTED "")
   endif()
 endif()
 
@@ -31,6 +34,9 @@ function(cohflow_regression name)
   endif()
   set(expected_root ${CMAKE_CURRENT_SOURCE_DIR}/expected)
   if(R_DEM)
+    if(NOT COHFLOW_DEM_EXPECTED)
+      return()
+    endif()
     set(expected_root ${COHFLOW_DEM_EXPECTED})
   endif()
   set(args -DCOHFLOW=$<TARGET_FILE:cohflow> -DVERB=${R_VERB}

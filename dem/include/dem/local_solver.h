@@ -92,7 +92,9 @@ namespace cohflow::dem
   project_on_cone(const LocalImpulse r, const double mu, const double c)
   {
     const double x_n = r.n + c, abs_t = std::abs(r.t);
-    if (abs_t <= mu * x_n)
+    // x_n >= 0 first: with mu = 0, 0 <= mu * x_n holds for x_n = -0.0 < 0
+    // too, and a pull beyond the adhesive limit would pass as inside.
+    if (x_n >= 0 && abs_t <= mu * x_n)
       return r; // inside
     if (mu * abs_t <= -x_n)
       return {-c, 0.0}; // in the polar cone: the apex

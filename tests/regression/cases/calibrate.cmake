@@ -10,6 +10,7 @@ cohflow_regression(calibrate_tiny_mpi VERB calibrate
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
   RANKS 2 ABS 1e-9 REL 1e-7 DEM)
 
+if(COHFLOW_DEM_EXPECTED)
 # Stop after one cell (--max-cells 1), --resume: the same table, and only
 # the three missing cells run in the second session.
 add_test(NAME regression.calibrate_resume
@@ -32,6 +33,7 @@ add_test(NAME regression.calibrate_kill_mid_cell
           ${COHFLOW_DEM_EXPECTED}/calibrate_tiny/table.csv)
 set_tests_properties(regression.calibrate_kill_mid_cell PROPERTIES
   LABELS regression TIMEOUT 600)
+endif()
 
 # A bad grid is refused before any work, naming file, line and parameter;
 # a damaged table is refused by `cohflow table`.
