@@ -337,6 +337,10 @@ namespace cohflow::continuum
     std::unique_ptr<TrilinosWrappers::PreconditionAMG> amg;
     double                                             amg_rate  = 0;
     bool                                               amg_stale = false;
+    /// The linearization of the assembled matrix and the one the AMG
+    /// hierarchy was built for.
+    Linearization matrix_mode = Linearization::picard,
+                  amg_mode    = Linearization::picard;
     double amg_setup_time = 0, cg_step_time = 0; ///< last measured [s]
     /// system_matrix/system_rhs hold the linearization `system_mode` at
     /// `solution` (assembled in the same pass as the accepted residual).
@@ -584,7 +588,10 @@ namespace cohflow::continuum
       dual_trial.resize(n_points);
 
     if (with_matrix)
-      system_matrix = 0;
+      {
+        system_matrix = 0;
+        matrix_mode   = mode;
+      }
     system_rhs         = 0;
     safeguarded_points = 0;
     clamped_points     = 0;
@@ -835,6 +842,7 @@ namespace cohflow::continuum
       amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
       initialize_amg(*amg);
       amg_stale = false;
+      amg_mode  = matrix_mode;
       // Decisions below depend on timings: the same on every rank.
       amg_setup_time = Utilities::MPI::max(seconds_since(t0), comm);
       ++summary.amg_setups;
@@ -875,7 +883,13 @@ namespace cohflow::continuum
         std::ceil(std::max(10.0, 2 * amg_rate * decades)));
     };
 
-    bool reused = amg && !amg_stale && problem.solver.reuse_preconditioner;
+    // A hierarchy is reused only for the linearization it was built for: the
+    // Newton tangent is a different operator from the Picard secant (soft
+    // along the stress direction where the secant is stiff); the first Newton
+    // step on the Picard hierarchy took 62 CG iterations at tolerance 0.1 on
+    // the default scene's final mesh.
+    bool reused = amg && !amg_stale && amg_mode == matrix_mode &&
+                  problem.solver.reuse_preconditioner;
     if (!reused)
       build();
     unsigned int iterations = 0;
@@ -1126,12 +1140,6 @@ namespace cohflow::continuum
         // its budget every time (measured on the default scene: the same
         // AMG setups, 374 -> 304 CG iterations when it is rebuilt at once).
         if (last_lambda < 1)
-          amg_stale = true;
-        // The first Newton tangent after Picard steps is a different
-        // operator (soft along the stress direction where the secant is
-        // stiff): on the Picard hierarchy it took 62 CG iterations at
-        // tolerance 0.1 on the default scene's final mesh.
-        if (k > 0 && mode != mode_of(k - 1))
           amg_stale = true;
         step.linear_iterations = solve(forcing);
 
