@@ -342,12 +342,11 @@ namespace cohflow::continuum
     Linearization matrix_mode = Linearization::picard,
                   amg_mode    = Linearization::picard;
     double amg_setup_time = 0, cg_step_time = 0; ///< last measured [s]
-    /// system_matrix/system_rhs hold the linearization `system_mode` at
+    /// system_matrix/system_rhs hold the linearization `matrix_mode` at
     /// `solution` (assembled in the same pass as the accepted residual).
-    bool          system_ready       = false;
-    Linearization system_mode        = Linearization::picard;
-    unsigned int  system_safeguarded = 0;
-    double        load_norm          = 1;
+    bool         system_ready       = false;
+    unsigned int system_safeguarded = 0;
+    double       load_norm          = 1;
     /// The last nonlinear_solve stopped because neither a Newton nor a
     /// Picard direction reduced ||R|| (rather than at its step budget).
     bool stagnated = false;
@@ -990,7 +989,6 @@ namespace cohflow::continuum
     };
     const auto accept = [&](bool with_matrix) {
       system_ready       = with_matrix;
-      system_mode        = next_mode;
       system_safeguarded = safeguarded_points;
       if (problem.solver.primal_dual_newton)
         dual.swap(dual_trial);
@@ -1084,7 +1082,6 @@ namespace cohflow::continuum
     if (picard_steps == 0 && r > 1)
       picard_steps = 1;
     system_ready                 = true;
-    system_mode                  = first_mode;
     system_safeguarded           = safeguarded_points;
     const unsigned int max_steps = picard_steps + max_newton_steps;
     constexpr double   eta_max = 0.1, gamma = 0.9;
@@ -1099,7 +1096,7 @@ namespace cohflow::continuum
         NonlinearStep step;
         step.kind    = mode == Linearization::picard ? "picard" : "newton";
         step.epsilon = epsilon;
-        if (!system_ready || system_mode != mode)
+        if (!system_ready || matrix_mode != mode)
           {
             assemble_system(solution, mode, true);
             system_safeguarded = safeguarded_points;

@@ -412,6 +412,8 @@ TEST(Info, NamesEveryLibraryAndTheEngineInstructionSet)
   std::ostringstream out;
   print_info(out);
   const std::string text = out.str();
+  // Each library on a line of its own, its name first.
+  const std::string lines = '\n' + text;
   for (const std::string name : {"cohflow",
                                  "deal.II",
                                  "PETSc",
@@ -421,9 +423,7 @@ TEST(Info, NamesEveryLibraryAndTheEngineInstructionSet)
                                  "MPI",
                                  "Eigen",
                                  "compiler"})
-    EXPECT_EQ(text.find('\n' + name + ' ') != std::string::npos ||
-                text.rfind(name + ' ', 0) == 0,
-              true)
+    EXPECT_NE(lines.find('\n' + name + ' '), std::string::npos)
       << name << " missing in:\n"
       << text;
 #ifdef COHFLOW_DEM_ARCH
