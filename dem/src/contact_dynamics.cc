@@ -627,6 +627,7 @@ namespace cohflow::dem
     return {c.a, c.b, c.nx, c.ny, c.a_n, c.a_t, c.b_n, c.b_t};
   }
 
+  template <bool general>
   inline void
   ContactDynamics::apply_impulse(const ContactGeometry &g,
                                  double                 dr_n,
@@ -634,94 +635,113 @@ namespace cohflow::dem
   {
     const double px = dr_n * g.nx - dr_t * g.ny; // dr_n n + dr_t t
     const double py = dr_n * g.ny + dr_t * g.nx;
-    body_.hot[g.b].vx += body_.hot[g.b].inv_mass_x * px;
-    body_.hot[g.b].vy += body_.hot[g.b].inv_mass_y * py;
-    body_.hot[g.b].omega +=
-      body_.hot[g.b].inv_inertia * (g.b_n * dr_n + g.b_t * dr_t);
-    body_.hot[g.a].vx -= body_.hot[g.a].inv_mass_x * px;
-    body_.hot[g.a].vy -= body_.hot[g.a].inv_mass_y * py;
-    body_.hot[g.a].omega -=
-      body_.hot[g.a].inv_inertia * (g.a_n * dr_n + g.a_t * dr_t);
+    BodyState   &va = body_.hot[g.a], &vb = body_.hot[g.b];
+    vb.vx += vb.inv_mass_x * px;
+    vb.vy += vb.inv_mass_y * py;
+    vb.omega +=
+      vb.inv_inertia * (general ? g.b_n * dr_n + g.b_t * dr_t : g.b_t * dr_t);
+    va.vx -= va.inv_mass_x * px;
+    va.vy -= va.inv_mass_y * py;
+    va.omega -=
+      va.inv_inertia * (general ? g.a_n * dr_n + g.a_t * dr_t : g.a_t * dr_t);
   }
 
   template <bool adhesion, bool record>
   ContactDynamics::SweepResult
   ContactDynamics::sweep(bool forward, double beta)
   {
-    SweepResult  result;
-    const double mu    = settings_.friction;
-    const double omega = settings_.relaxation;
-    const bool   relax = omega != 1.0;
-    const auto   n     = static_cast<std::ptrdiff_t>(n_contacts());
+    SweepResult        result;
+    const SweepFactors f{settings_.friction, settings_.relaxation, beta};
+    const auto         n = static_cast<std::ptrdiff_t>(n_contacts());
     for (std::ptrdiff_t s = 0; s < n; ++s)
       {
-        // Everything about contact k is read once into registers: the
-        // velocity updates below could alias the contact arrays otherwise.
-        const std::size_t     k   = forward ? s : n - 1 - s;
-        const ContactState   &c   = contact_.hot[k];
-        const ContactGeometry g   = geometry(k);
-        const double          dvx = body_.hot[g.b].vx - body_.hot[g.a].vx;
-        const double          dvy = body_.hot[g.b].vy - body_.hot[g.a].vy;
-        const double wa = body_.hot[g.a].omega, wb = body_.hot[g.b].omega;
-        const double u_n =
-          dvx * g.nx + dvy * g.ny + wb * g.b_n - wa * g.a_n + c.approach;
-        const double u_t = -dvx * g.ny + dvy * g.nx + wb * g.b_t - wa * g.a_t;
-        const LocalDelassus w{c.w_nn, c.w_nt, c.w_tt};
-        double              r_n = c.r_n, r_t = c.r_t;
-        if constexpr (record)
-          {
-            // This contact's share of the pending conjugate correction
-            // (the bodies got theirs before the sweep) and its direction.
-            ConjugateState &cg  = conjugate_[k];
-            const double    c_n = beta * cg.p_n, c_t = beta * cg.p_t;
-            r_n += c_n;
-            r_t += c_t;
-            cg.p_n = cg.dr_n + c_n;
-            cg.p_t = cg.dr_t + c_t;
-          }
-        const double q_n = u_n - (w.nn * r_n + w.nt * r_t);
-        const double q_t = u_t - (w.nt * r_n + w.tt * r_t);
-        LocalImpulse r;
-        if constexpr (adhesion)
-          r = c.general ? solve_adhesive_contact<true>(
-                            q_n, q_t, w, mu, contact_.cohesion[k]) :
-                          solve_adhesive_contact<false>(
-                            q_n, q_t, w, mu, contact_.cohesion[k]);
+        const std::size_t k = forward ? s : n - 1 - s;
+        // Most contacts are between two plain disks; the wall contacts are
+        // the exception (laid out off the straight path).
+        if (__builtin_expect(contact_.hot[k].general, 0))
+          update_contact<adhesion, record, true>(k, f, result);
         else
-          r = c.general ? solve_general_contact(q_n, q_t, w, mu) :
-                          solve_diagonal_contact(q_n, q_t, w, mu);
-        if (relax)
-          {
-            const double f_c = adhesion ? contact_.cohesion[k] : 0.0;
-            r                = project_on_cone(
-              {r_n + omega * (r.n - r_n), r_t + omega * (r.t - r_t)}, mu, f_c);
-          }
-        const double dr_n = r.n - r_n, dr_t = r.t - r_t;
-        if constexpr (record)
-          {
-            conjugate_[k].dr_n  = dr_n;
-            conjugate_[k].dr_t  = dr_t;
-            contact_.hot[k].r_n = r_n; // corrected, even if the sweep
-            contact_.hot[k].r_t = r_t; // leaves it
-          }
-        if (dr_n != 0 || dr_t != 0)
-          {
-            apply_impulse(g, dr_n, dr_t);
-            contact_.hot[k].r_n = r.n;
-            contact_.hot[k].r_t = r.t;
-          }
-        const double dr2 = dr_n * dr_n + dr_t * dr_t;
-        result.sum_dr2 += dr2;
-        result.max_dr2 = std::max(result.max_dr2, dr2);
-        // Without adhesion r_n >= 0 and |r_t| <= mu r_n: active iff r_n > 0
-        // (one comparison instead of two NaN-aware ones).
-        if (adhesion ? (r.n != 0 || r.t != 0) : r.n > 0)
-          {
-            ++result.n_active;
-            result.sum_abs_rn += std::abs(r.n);
-          }
+          update_contact<adhesion, record, false>(k, f, result);
       }
     return result;
+  }
+
+  // With general == false (two plain disks) a_n = b_n = W_nt = 0 exactly, and
+  // the terms they multiply are left out: they add only signed zeros.
+  template <bool adhesion, bool record, bool general>
+  inline void
+  ContactDynamics::update_contact(std::size_t         k,
+                                  const SweepFactors &f,
+                                  SweepResult        &result)
+  {
+    // Everything about contact k is read once into registers: the velocity
+    // updates below could alias the contact arrays otherwise.
+    const double        mu = f.mu, omega = f.omega, beta = f.beta;
+    const ContactState &c = contact_.hot[k];
+    ContactGeometry     g = geometry(k);
+    if constexpr (!general)
+      g.a_n = g.b_n = 0;
+    const BodyState &va = body_.hot[g.a], &vb = body_.hot[g.b];
+    const double     dvx = vb.vx - va.vx, dvy = vb.vy - va.vy;
+    double           u_n = dvx * g.nx + dvy * g.ny;
+    if constexpr (general)
+      u_n += vb.omega * g.b_n - va.omega * g.a_n;
+    u_n += c.approach;
+    const double u_t =
+      -dvx * g.ny + dvy * g.nx + vb.omega * g.b_t - va.omega * g.a_t;
+    const LocalDelassus w{c.w_nn, general ? c.w_nt : 0.0, c.w_tt};
+    double              r_n = c.r_n, r_t = c.r_t;
+    if constexpr (record)
+      {
+        // This contact's share of the pending conjugate correction (the
+        // bodies got theirs before the sweep) and its direction.
+        ConjugateState &cg  = conjugate_[k];
+        const double    c_n = beta * cg.p_n, c_t = beta * cg.p_t;
+        r_n += c_n;
+        r_t += c_t;
+        cg.p_n = cg.dr_n + c_n;
+        cg.p_t = cg.dr_t + c_t;
+      }
+    const double q_n = u_n - (general ? w.nn * r_n + w.nt * r_t : w.nn * r_n);
+    const double q_t = u_t - (general ? w.nt * r_n + w.tt * r_t : w.tt * r_t);
+    LocalImpulse r;
+    if constexpr (adhesion)
+      r =
+        solve_adhesive_contact<general>(q_n, q_t, w, mu, contact_.cohesion[k]);
+    else if constexpr (general)
+      r = solve_general_contact(q_n, q_t, w, mu);
+    else
+      r = solve_diagonal_contact(q_n, q_t, w, mu);
+    if (omega != 1.0)
+      {
+        const double f_c = adhesion ? contact_.cohesion[k] : 0.0;
+        r                = project_on_cone(
+          {r_n + omega * (r.n - r_n), r_t + omega * (r.t - r_t)}, mu, f_c);
+      }
+    const double dr_n = r.n - r_n, dr_t = r.t - r_t;
+    if constexpr (record)
+      {
+        conjugate_[k].dr_n  = dr_n;
+        conjugate_[k].dr_t  = dr_t;
+        contact_.hot[k].r_n = r_n; // corrected, even if the sweep
+        contact_.hot[k].r_t = r_t; // leaves it
+      }
+    if (dr_n != 0 || dr_t != 0)
+      {
+        apply_impulse<general>(g, dr_n, dr_t);
+        contact_.hot[k].r_n = r.n;
+        contact_.hot[k].r_t = r.t;
+      }
+    const double dr2 = dr_n * dr_n + dr_t * dr_t;
+    result.sum_dr2 += dr2;
+    result.max_dr2 = std::max(result.max_dr2, dr2);
+    // Without adhesion r_n >= 0 and |r_t| <= mu r_n: active iff r_n > 0
+    // (one comparison instead of two NaN-aware ones).
+    if (adhesion ? (r.n != 0 || r.t != 0) : r.n > 0)
+      {
+        ++result.n_active;
+        result.sum_abs_rn += std::abs(r.n);
+      }
   }
 
   bool
@@ -918,7 +938,9 @@ namespace cohflow::dem
       build_contacts<false>();
     for (std::size_t k = 0; k < n_contacts(); ++k)
       if (contact_.hot[k].r_n != 0 || contact_.hot[k].r_t != 0)
-        apply_impulse(geometry(k), contact_.hot[k].r_n, contact_.hot[k].r_t);
+        apply_impulse<true>(geometry(k),
+                            contact_.hot[k].r_n,
+                            contact_.hot[k].r_t);
   }
 
   double

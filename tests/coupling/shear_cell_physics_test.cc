@@ -14,9 +14,11 @@ using namespace cohflow;
 
 namespace
 {
-  // 150 disks at I = 0.2 over 5 strain units (1 transient), records every
-  // 0.02: 200 records after the transient, of which MSER must keep more
-  // than half as steady; a few seconds of shearing per cell.
+  // 150 disks at I = 0.2 over 8 strain units (1 transient), records every
+  // 0.02: 350 records after the transient, of which MSER must keep more
+  // than half as steady; ~10 s of shearing per cell. With 5 strain units
+  // the drift test (MSER cutting at its half-way limit) flagged 4 of 20
+  // stationary runs (seeds 1-10, both instruction sets), with 8 one of 20.
   dem::ShearCellParameters
   small_cell(double eta)
   {
@@ -28,7 +30,7 @@ namespace
     p.time_step            = 2e-3;
     p.compaction_time_step = 5e-3;
     p.compaction_tolerance = 1e-2;
-    p.shear_strain         = 5;
+    p.shear_strain         = 8;
     p.record_interval      = 0.02;
     return p;
   }

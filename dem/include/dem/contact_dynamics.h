@@ -531,6 +531,8 @@ namespace cohflow::dem
     };
     ContactGeometry
     geometry(std::size_t k) const;
+    /// With @p general false, the contact of two plain disks (a_n = b_n = 0).
+    template <bool general>
     void
     apply_impulse(const ContactGeometry &g, double dr_n, double dr_t);
     /// One NLGS sweep; with @p record (the acceleration), each contact first
@@ -539,6 +541,16 @@ namespace cohflow::dem
     template <bool adhesion, bool record = false>
     SweepResult
     sweep(bool forward, double beta = 0);
+    /// What every update of a sweep uses, in registers: friction,
+    /// relaxation and the conjugate step.
+    struct SweepFactors
+    {
+      double mu, omega, beta;
+    };
+    /// One contact's update within sweep(); @p general as ContactState's.
+    template <bool adhesion, bool record, bool general>
+    void
+    update_contact(std::size_t k, const SweepFactors &f, SweepResult &result);
     template <bool adhesion>
     void
     solve_contact_problem();
