@@ -75,24 +75,23 @@ namespace cohflow::dem
   ContactDynamics::ContactArrays::for_each(F &&f, G &&field)
   {
     f(pair);
-    field(&ContactState::a);
-    field(&ContactState::b);
-    for (auto m : {&ContactState::nx,
-                   &ContactState::ny,
-                   &ContactState::a_n,
-                   &ContactState::a_t,
-                   &ContactState::b_n,
-                   &ContactState::b_t,
-                   &ContactState::w_nn,
-                   &ContactState::w_nt,
-                   &ContactState::w_tt,
-                   &ContactState::approach})
-      field(m);
+    field(hot, &ContactState::a);
+    field(hot, &ContactState::b);
+    field(hot, &ContactState::nx);
+    field(hot, &ContactState::ny);
+    field(coupling, &ContactCoupling::a_n);
+    field(hot, &ContactState::a_t);
+    field(coupling, &ContactCoupling::b_n);
+    field(hot, &ContactState::b_t);
+    field(hot, &ContactState::w_nn);
+    field(coupling, &ContactCoupling::w_nt);
+    field(hot, &ContactState::w_tt);
+    field(hot, &ContactState::approach);
     f(cohesion);
     f(gap);
-    field(&ContactState::r_n);
-    field(&ContactState::r_t);
-    field(&ContactState::general);
+    field(hot, &ContactState::r_n);
+    field(hot, &ContactState::r_t);
+    f(general);
   }
 
   std::string
@@ -571,8 +570,8 @@ namespace cohflow::dem
   void
   ContactDynamics::build_contacts()
   {
-    contact_.for_each([](auto &v) { v.clear(); }, [](auto) {});
-    contact_.hot.clear();
+    contact_.for_each([](auto &v) { v.clear(); },
+                      [](auto &records, auto) { records.clear(); });
     const double h        = settings_.time_step;
     const double fc_scale = 2 * pi * chi_ * h;
     for (const std::uint32_t p : pair_.order)
@@ -601,17 +600,15 @@ namespace cohflow::dem
            b,
            nx,
            ny,
-           f.a_n,
            f.a_t,
-           f.b_n,
            f.b_t,
            f.w.nn,
-           f.w.nt,
            f.w.tt,
            (gap > 0 ? gap : settings_.overlap_recovery * gap) / (theta * h),
            pair_.r_n[p],
-           pair_.r_t[p],
-           f.general});
+           pair_.r_t[p]});
+        contact_.coupling.push_back({f.a_n, f.b_n, f.w.nt});
+        contact_.general.push_back(f.general);
         contact_.gap.push_back(gap);
         if constexpr (adhesion)
           contact_.cohesion.push_back(adheres(gap, pair_.bond_gap[p]) ?
@@ -620,11 +617,18 @@ namespace cohflow::dem
       }
   }
 
+  template <bool general>
   inline ContactDynamics::ContactGeometry
   ContactDynamics::geometry(std::size_t k) const
   {
     const ContactState &c = contact_.hot[k];
-    return {c.a, c.b, c.nx, c.ny, c.a_n, c.a_t, c.b_n, c.b_t};
+    if constexpr (general)
+      {
+        const ContactCoupling &e = contact_.coupling[k];
+        return {c.a, c.b, c.nx, c.ny, e.a_n, c.a_t, e.b_n, c.b_t};
+      }
+    else
+      return {c.a, c.b, c.nx, c.ny, 0.0, c.a_t, 0.0, c.b_t};
   }
 
   template <bool general>
@@ -658,7 +662,7 @@ namespace cohflow::dem
         const std::size_t k = forward ? s : n - 1 - s;
         // Most contacts are between two plain disks; the wall contacts are
         // the exception (laid out off the straight path).
-        if (__builtin_expect(contact_.hot[k].general, 0))
+        if (__builtin_expect(contact_.general[k], 0))
           update_contact<adhesion, record, true>(k, f, result);
         else
           update_contact<adhesion, record, false>(k, f, result);
@@ -676,20 +680,20 @@ namespace cohflow::dem
   {
     // Everything about contact k is read once into registers: the velocity
     // updates below could alias the contact arrays otherwise.
-    const double        mu = f.mu, omega = f.omega, beta = f.beta;
-    const ContactState &c = contact_.hot[k];
-    ContactGeometry     g = geometry(k);
-    if constexpr (!general)
-      g.a_n = g.b_n = 0;
-    const BodyState &va = body_.hot[g.a], &vb = body_.hot[g.b];
-    const double     dvx = vb.vx - va.vx, dvy = vb.vy - va.vy;
-    double           u_n = dvx * g.nx + dvy * g.ny;
+    const double          mu = f.mu, omega = f.omega, beta = f.beta;
+    const ContactState   &c  = contact_.hot[k];
+    const ContactGeometry g  = geometry<general>(k);
+    const BodyState      &va = body_.hot[g.a], &vb = body_.hot[g.b];
+    const double          dvx = vb.vx - va.vx, dvy = vb.vy - va.vy;
+    double                u_n = dvx * g.nx + dvy * g.ny;
     if constexpr (general)
       u_n += vb.omega * g.b_n - va.omega * g.a_n;
     u_n += c.approach;
     const double u_t =
       -dvx * g.ny + dvy * g.nx + vb.omega * g.b_t - va.omega * g.a_t;
-    const LocalDelassus w{c.w_nn, general ? c.w_nt : 0.0, c.w_tt};
+    const LocalDelassus w{c.w_nn,
+                          general ? contact_.coupling[k].w_nt : 0.0,
+                          c.w_tt};
     double              r_n = c.r_n, r_t = c.r_t;
     if constexpr (record)
       {
@@ -1048,16 +1052,16 @@ namespace cohflow::dem
       arrays.for_each([&](auto &v) { total += sizeof(v[0]); });
       return total;
     };
-    const auto packed_bytes = [](auto &arrays, std::size_t record) {
-      double total = record;
-      arrays.for_each([&](auto &v) { total += sizeof(v[0]); }, [](auto) {});
-      return total;
-    };
     MemoryUse m;
-    m.bytes_per_body    = packed_bytes(self.body_, sizeof(BodyState));
+    m.bytes_per_body = sizeof(BodyState);
+    self.body_.for_each([&](auto &v) { m.bytes_per_body += sizeof(v[0]); },
+                        [](auto) {});
     m.bytes_per_disk    = bytes(self.disk_);
     m.bytes_per_pair    = bytes(self.pair_);
-    m.bytes_per_contact = packed_bytes(self.contact_, sizeof(ContactState));
+    m.bytes_per_contact = sizeof(ContactState) + sizeof(ContactCoupling);
+    self.contact_.for_each([&](
+                             auto &v) { m.bytes_per_contact += sizeof(v[0]); },
+                           [](auto &, auto) {});
     if (settings_.acceleration == Acceleration::conjugate_gradient)
       {
         m.bytes_per_body += sizeof(BodyDirection);
@@ -1168,8 +1172,8 @@ namespace cohflow::dem
     });
     self.disk_.for_each(put);
     self.pair_.for_each(put);
-    self.contact_.for_each(put, [&](auto member) {
-      write_member(out, contact_.hot, member);
+    self.contact_.for_each(put, [&](const auto &records, auto member) {
+      write_member(out, records, member);
     });
     binary::write_tag(out, "end ContactDynamics");
   }
@@ -1220,11 +1224,18 @@ namespace cohflow::dem
       }
     else
       pair_.for_each(get);
-    first = true;
-    contact_.for_each(get, [&](auto member) {
-      read_member(in, contact_.hot, member, first);
-      first = false;
+    // The first member read of either record sizes its array.
+    bool hot_sized = false, coupling_sized = false;
+    contact_.for_each(get, [&](auto &records, auto member) {
+      bool &sized = static_cast<const void *>(&records) == &contact_.hot ?
+                      hot_sized :
+                      coupling_sized;
+      read_member(in, records, member, !sized);
+      sized = true;
     });
+    if (contact_.coupling.size() != contact_.hot.size() ||
+        contact_.general.size() != contact_.hot.size())
+      throw std::runtime_error("checkpoint: inconsistent array sizes");
     binary::expect_tag(in, "end ContactDynamics");
   }
 } // namespace cohflow::dem

@@ -431,27 +431,39 @@ namespace cohflow::dem
       for_each(F &&f);
     };
 
-    /// What an NLGS update reads and writes of a contact, in one record:
-    /// one stream through memory instead of fifteen arrays.
+    /// What an NLGS update reads and writes of a contact between two plain
+    /// disks, in one 80-B record: one stream through memory instead of
+    /// eleven arrays.
     struct ContactState
     {
       std::uint32_t a = 0, b = 0;
       double        nx = 0, ny = 0;
-      double        a_n = 0, a_t = 0, b_n = 0, b_t = 0; ///< lever-arm terms
-      double        w_nn = 0, w_nt = 0, w_tt = 0;
+      double        a_t = 0, b_t = 0; ///< tangential lever-arm terms
+      double        w_nn = 0, w_tt = 0;
       double approach = 0; ///< anticipated gap closure, see overlap_recovery
       double r_n = 0, r_t = 0;
-      std::uint8_t general = 0;
+    };
+    /// What a general contact (a cluster or a body with direction-dependent
+    /// mobility) adds: zero for two plain disks, and read only for the
+    /// others, so that the disks' sweep streams 80 B per contact, not 112.
+    struct ContactCoupling
+    {
+      double a_n = 0, b_n = 0; ///< normal lever-arm terms
+      double w_nt = 0;
     };
 
     struct ContactArrays
     {
-      std::vector<std::uint32_t> pair;
-      std::vector<ContactState>  hot;
-      std::vector<double>        cohesion; ///< f_c h (adhesion only)
-      std::vector<double>        gap;
+      std::vector<std::uint32_t>   pair;
+      std::vector<ContactState>    hot;
+      std::vector<ContactCoupling> coupling;
+      std::vector<std::uint8_t>    general;
+      std::vector<double>          cohesion; ///< f_c h (adhesion only)
+      std::vector<double>          gap;
 
-      /// As BodyArrays::for_each.
+      /// @p f on each array and @p field(records, member) on each member of
+      /// the two records, in the checkpoint's order (that of the arrays
+      /// before the records were packed).
       template <typename F, typename G>
       void
       for_each(F &&f, G &&field);
@@ -529,6 +541,8 @@ namespace cohflow::dem
       std::uint32_t a, b;
       double        nx, ny, a_n, a_t, b_n, b_t;
     };
+    /// With @p general false, a_n = b_n = 0 without reading them.
+    template <bool general = true>
     ContactGeometry
     geometry(std::size_t k) const;
     /// With @p general false, the contact of two plain disks (a_n = b_n = 0).
