@@ -707,6 +707,9 @@ namespace cohflow::dem
         cg.p_t = cg.dr_t + c_t;
       }
     const double q_n = u_n - (general ? w.nn * r_n + w.nt * r_t : w.nn * r_n);
+    // Without W_nt r_n, q_t is +0 where it was -0 - (+0 + -0) = -0, when
+    // u_t = r_t = -0: the only result the left-out zeros can change is the
+    // sign of a zero r_t, in scenes at exact rest (review; none of the tests).
     const double q_t = u_t - (general ? w.nt * r_n + w.tt * r_t : w.tt * r_t);
     LocalImpulse r;
     if constexpr (adhesion)

@@ -18,7 +18,8 @@ namespace
   // 0.02: 350 records after the transient, of which MSER must keep more
   // than half as steady; ~10 s of shearing per cell. With 5 strain units
   // the drift test (MSER cutting at its half-way limit) flagged 4 of 20
-  // stationary runs (seeds 1-10, both instruction sets), with 8 one of 20.
+  // runs (seeds 1-10 in the two instruction sets: correlated pairs), with
+  // 8 one of 20: a longer series makes a false drift rarer, not impossible.
   dem::ShearCellParameters
   small_cell(double eta)
   {
@@ -59,8 +60,7 @@ namespace
   void
   expect_sane_steady_shear(const coupling::ShearSummary &s)
   {
-    EXPECT_TRUE(s.steady.reached);
-    EXPECT_GT(s.steady.n, 100u);
+    EXPECT_TRUE(s.steady.reached); // implies more than 175 records kept
     for (const auto &q : s.quantities)
       EXPECT_TRUE(std::isfinite(q.stats.mean)) << q.name;
     // Linear profile over the control volume: homogeneous shear, no band.

@@ -9,7 +9,8 @@
 // bodies, disks, neighbour pairs and contacts, except what an NLGS update of
 // a contact touches of its two bodies, which is one record per body
 // (BodyState: the sweep reaches the bodies in no particular order), and
-// what it reads of a contact, one record per contact (ContactState). A body
+// what it reads of a contact, one record per contact (ContactState, with the
+// terms only a cluster's contacts need in ContactCoupling). A body
 // is either a single disk (the common case, handled with the closed-form
 // diagonal local solver) or a cluster of glued disks (rough walls; general
 // 2x2 solver).
@@ -561,7 +562,8 @@ namespace cohflow::dem
     {
       double mu, omega, beta;
     };
-    /// One contact's update within sweep(); @p general as ContactState's.
+    /// One contact's update within sweep(); @p general as the contact's
+    /// flag in ContactArrays::general.
     template <bool adhesion, bool record, bool general>
     void
     update_contact(std::size_t k, const SweepFactors &f, SweepResult &result);
