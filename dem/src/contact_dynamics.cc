@@ -685,10 +685,10 @@ namespace cohflow::dem
     const ContactGeometry g  = geometry<general>(k);
     const BodyState      &va = body_.hot[g.a], &vb = body_.hot[g.b];
     const double          dvx = vb.vx - va.vx, dvy = vb.vy - va.vy;
-    double                u_n = dvx * g.nx + dvy * g.ny;
-    if constexpr (general)
-      u_n += vb.omega * g.b_n - va.omega * g.a_n;
-    u_n += c.approach;
+    // The general path keeps the former order of the sums (same rounding).
+    const double u_n = general ? dvx * g.nx + dvy * g.ny + vb.omega * g.b_n -
+                                   va.omega * g.a_n + c.approach :
+                                 dvx * g.nx + dvy * g.ny + c.approach;
     const double u_t =
       -dvx * g.ny + dvy * g.nx + vb.omega * g.b_t - va.omega * g.a_t;
     const LocalDelassus w{c.w_nn,
