@@ -203,16 +203,19 @@ namespace cohflow::apps
                       Patterns::Double(0),
                       "Gap in d of the Adhesion rule: pairs within it are "
                       "\"at contact\" (gap tolerance) or a bond breaks "
-                      "beyond it (contact history).");
+                      "beyond it (contact history, held bond).");
     prm.declare_entry(
       "Adhesion rule",
       dem::adhesion_rule_name(d.adhesion_rule),
       Patterns::Selection(
         dem::adhesion_rule_name(dem::AdhesionRule::gap_tolerance) + "|" +
-        dem::adhesion_rule_name(dem::AdhesionRule::contact_history)),
+        dem::adhesion_rule_name(dem::AdhesionRule::contact_history) + "|" +
+        dem::adhesion_rule_name(dem::AdhesionRule::held_bond)),
       "Which pairs may pull: every pair within the gap tolerance (open "
-      "pairs are captured; h-dependent, docs/performance.md), or pairs "
-      "bonded by a touch until their gap exceeds the tolerance.");
+      "pairs are captured; h-dependent, docs/performance.md), pairs "
+      "bonded by a touch until their gap exceeds the tolerance (contact "
+      "history), or such bonds held at their reference gap, so that only "
+      "a pull at the adhesive limit opens them (held bond).");
     prm.leave_subsection();
 
     prm.enter_subsection("Compaction");

@@ -46,6 +46,21 @@ namespace cohflow::apps
     }
 
 
+    /// The run log's line on bonds (history rules only; empty otherwise).
+    std::string
+    describe_bonds(const dem::BondStatistics &b)
+    {
+      if (b.bonded_contacts == 0)
+        return "";
+      std::ostringstream out;
+      out << "bonds (this session): " << b.bonded_contacts
+          << " bonded contacts over the steps, "
+          << 100.0 * b.lapsed_while_pressed / b.bonded_contacts
+          << "% of them past the break distance while pressed (lost to "
+             "creep, not to a pull)\n";
+      return out.str();
+    }
+
     // One bin per mean diameter of the expected gap unless set.
     std::size_t
     profile_bins(const ShearParameters &parameters)
@@ -433,6 +448,7 @@ namespace cohflow::apps
             << t.steps_not_converged << " steps not converged\n"
             << "NLGS sweeps per step: " << dem::describe_sweep_distribution(t)
             << "\n"
+            << describe_bonds(cell.engine().bond_statistics())
             << summary_table(s);
         for (const auto &w : s.warnings())
           out << "warning: " << w << "\n";

@@ -262,19 +262,28 @@ namespace cohflow::dem
   std::string
   adhesion_rule_name(AdhesionRule rule)
   {
-    return rule == AdhesionRule::contact_history ? "contact history" :
-                                                   "gap tolerance";
+    switch (rule)
+      {
+        case AdhesionRule::contact_history:
+          return "contact history";
+        case AdhesionRule::held_bond:
+          return "held bond";
+        default:
+          return "gap tolerance";
+      }
   }
 
   AdhesionRule
   adhesion_rule_from_name(const std::string &name)
   {
-    for (const auto rule :
-         {AdhesionRule::gap_tolerance, AdhesionRule::contact_history})
+    for (const auto rule : {AdhesionRule::gap_tolerance,
+                            AdhesionRule::contact_history,
+                            AdhesionRule::held_bond})
       if (name == adhesion_rule_name(rule))
         return rule;
-    throw std::invalid_argument("unknown adhesion rule \"" + name +
-                                "\" (gap tolerance | contact history)");
+    throw std::invalid_argument(
+      "unknown adhesion rule \"" + name +
+      "\" (gap tolerance | contact history | held bond)");
   }
 
   std::string
@@ -321,9 +330,7 @@ namespace cohflow::dem
         s.str("");
         s << "adhesion at contact: f_c = 2 pi chi sqrt(Ri Rj), chi = " << chi_
           << ", rule: " << adhesion_rule_name(adhesion_rule_)
-          << (adhesion_rule_ == AdhesionRule::contact_history ?
-                ", break distance " :
-                ", gap tolerance ")
+          << (bonds_have_history() ? ", break distance " : ", gap tolerance ")
           << adhesion_gap_tolerance_;
         effects.push_back(s.str());
       }
@@ -519,6 +526,19 @@ namespace cohflow::dem
     return std::max(0.0, w);
   }
 
+  double
+  ContactDynamics::predicted_separation(std::size_t a,
+                                        std::size_t b,
+                                        double      nx,
+                                        double      ny) const
+  {
+    const double move_x =
+      (body_.x_mid[b] - body_.x[b]) - (body_.x_mid[a] - body_.x[a]);
+    const double move_y =
+      (body_.y_mid[b] - body_.y[b]) - (body_.y_mid[a] - body_.y[a]);
+    return move_x * nx + move_y * ny;
+  }
+
   ContactDynamics::ContactFrame
   ContactDynamics::frame(std::size_t i,
                          std::size_t j,
@@ -572,6 +592,9 @@ namespace cohflow::dem
   {
     contact_.for_each([](auto &v) { v.clear(); },
                       [](auto &records, auto) { records.clear(); });
+    contact_.zone.clear();
+    contact_.start_speed.clear();
+    contact_.released.clear();
     const double h        = settings_.time_step;
     const double fc_scale = 2 * pi * chi_ * h;
     for (const std::uint32_t p : pair_.order)
@@ -593,7 +616,18 @@ namespace cohflow::dem
             continue;
           }
         const double nx = dx / dist, ny = dy / dist;
-        const auto   f = frame(i, j, nx, ny);
+        const auto   f  = frame(i, j, nx, ny);
+        const bool held = adhesion && adhesion_rule_ == AdhesionRule::held_bond;
+        // A held bond's gap at the start of the step: the mid-step one less
+        // what the prediction moved the bodies apart (translation only).
+        const double moved =
+          held ? predicted_separation(a, b, dx / dist, dy / dist) : 0.0;
+        const double start_gap = gap - moved;
+        const bool   pulls =
+          adhesion && (held ? holds(gap, start_gap, pair_.bond_gap[p]) :
+                              adheres(gap, pair_.bond_gap[p]));
+        if (adhesion && std::isfinite(pair_.bond_gap[p]))
+          count_bond(pulls, pair_.r_n[p]);
         contact_.pair.push_back(static_cast<std::uint32_t>(p));
         contact_.hot.push_back(
           {a,
@@ -604,16 +638,26 @@ namespace cohflow::dem
            f.b_t,
            f.w.nn,
            f.w.tt,
-           (gap > 0 ? gap : settings_.overlap_recovery * gap) / (theta * h),
+           signorini_gap(gap, pulls ? pair_.bond_gap[p] : unbonded) /
+             (theta * h),
            pair_.r_n[p],
            pair_.r_t[p]});
         contact_.coupling.push_back({f.a_n, f.b_n, f.w.nt});
         contact_.general.push_back(f.general);
         contact_.gap.push_back(gap);
         if constexpr (adhesion)
-          contact_.cohesion.push_back(adheres(gap, pair_.bond_gap[p]) ?
-                                        fc_scale * std::sqrt(ri * rj) :
-                                        0.0);
+          {
+            contact_.cohesion.push_back(pulls ? fc_scale * std::sqrt(ri * rj) :
+                                                0.0);
+            const double reference = std::min(pair_.bond_gap[p], gap);
+            contact_.zone.push_back(
+              held && pulls ?
+                std::max(reference + adhesion_gap_tolerance_ - start_gap, 0.0) /
+                  h :
+                std::numeric_limits<double>::infinity());
+            contact_.start_speed.push_back(moved / ((1 - theta) * h));
+            contact_.released.push_back(0);
+          }
       }
   }
 
@@ -713,8 +757,20 @@ namespace cohflow::dem
     const double q_t = u_t - (general ? w.nt * r_n + w.tt * r_t : w.tt * r_t);
     LocalImpulse r;
     if constexpr (adhesion)
-      r =
-        solve_adhesive_contact<general>(q_n, q_t, w, mu, contact_.cohesion[k]);
+      {
+        // A held bond that leaves its zone within the step is released
+        // (zone = +infinity for every other contact).
+        const double pull     = contact_.cohesion[k];
+        const bool   released = pull > 0 && release_bond(q_n - c.approach,
+                                                       contact_.start_speed[k],
+                                                       w.nn,
+                                                       pull,
+                                                       contact_.zone[k],
+                                                       r);
+        if (!released)
+          r = solve_adhesive_contact<general>(q_n, q_t, w, mu, pull);
+        contact_.released[k] = released;
+      }
     else if constexpr (general)
       r = solve_general_contact(q_n, q_t, w, mu);
     else
@@ -870,6 +926,38 @@ namespace cohflow::dem
   }
 
   bool
+  ContactDynamics::bonds_have_history() const
+  {
+    return adhesion_rule_ != AdhesionRule::gap_tolerance;
+  }
+
+  void
+  ContactDynamics::count_bond(bool pulls, double last_r_n)
+  {
+    ++bonds_.bonded_contacts;
+    if (!pulls && last_r_n > 0)
+      ++bonds_.lapsed_while_pressed;
+  }
+
+  bool
+  ContactDynamics::holds(double gap, double start_gap, double bond_gap) const
+  {
+    if (bond_gap == unbonded)
+      return gap <= 0;
+    return start_gap <= bond_gap + adhesion_gap_tolerance_;
+  }
+
+  double
+  ContactDynamics::signorini_gap(double gap, double bond_gap) const
+  {
+    // A held bond's constraint is measured from its reference (<= 0): the
+    // pair may close back to it, never be pushed out of a deeper overlap.
+    if (adhesion_rule_ == AdhesionRule::held_bond && bond_gap <= 0)
+      return std::max(gap - bond_gap, 0.0);
+    return gap > 0 ? gap : settings_.overlap_recovery * gap;
+  }
+
+  bool
   ContactDynamics::adheres(double gap, double bond_gap) const
   {
     if (adhesion_rule_ == AdhesionRule::gap_tolerance)
@@ -882,8 +970,7 @@ namespace cohflow::dem
   void
   ContactDynamics::store_impulses()
   {
-    const bool history =
-      adhesion_on_ && adhesion_rule_ == AdhesionRule::contact_history;
+    const bool history = adhesion_on_ && bonds_have_history();
     for (std::size_t k = 0; k < n_contacts(); ++k)
       {
         const auto p = contact_.pair[k];
@@ -904,7 +991,9 @@ namespace cohflow::dem
     // break from there keeps the adhesion range at the tolerance instead of
     // that overlap, theta h u (docs/performance.md, adhesion rule study).
     const bool pulled = contact_.cohesion[k] > 0;
-    if (contact_.hot[k].r_n > 0 || pulled)
+    if (contact_.released[k])
+      bond_gap = broken; // left its zone: no pull again before a new touch
+    else if (contact_.hot[k].r_n > 0 || pulled)
       bond_gap = std::min({bond_gap == broken ? 0.0 : bond_gap, gap, 0.0});
     else if (bond_gap != unbonded && gap <= 0)
       bond_gap = broken; // broke inside the overlap: no re-bonding there
@@ -1196,7 +1285,7 @@ namespace cohflow::dem
       {
         std::uint32_t rule = 0;
         binary::read(in, rule);
-        if (rule > static_cast<std::uint32_t>(AdhesionRule::contact_history))
+        if (rule > static_cast<std::uint32_t>(AdhesionRule::held_bond))
           throw std::runtime_error("checkpoint: unknown adhesion rule");
         adhesion_rule_ = static_cast<AdhesionRule>(rule);
       }

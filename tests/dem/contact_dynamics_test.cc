@@ -1,4 +1,5 @@
 #include <dem/contact_dynamics.h>
+#include <dem/local_solver.h>
 
 #include <gtest/gtest.h>
 
@@ -80,8 +81,9 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
 {
   // f_c = 2 pi chi sqrt(R R) = pi chi = 1 for chi = 1/pi. Both rules: a
   // touching pair is at contact for either.
-  for (const auto rule :
-       {AdhesionRule::gap_tolerance, AdhesionRule::contact_history})
+  for (const auto rule : {AdhesionRule::gap_tolerance,
+                          AdhesionRule::contact_history,
+                          AdhesionRule::held_bond})
     for (const double pull : {0.9, 1.1})
       {
         SCOPED_TRACE(adhesion_rule_name(rule));
@@ -95,6 +97,19 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
         const double m = engine.mass(a), h = 1e-3;
         const double separation_rate =
           engine.velocity(b).x() - engine.velocity(a).x();
+        // The bond's impulse in the step that opens it: f_c h, except for a
+        // held bond, which pulls only for the time the net pull takes to
+        // open the pair by the break distance 1e-9, sqrt(2e-9 m / (2 (F -
+        // f_c))) = 8.9e-5 (release_bond(): at rest, free speed 2 h F / m).
+        double bond_impulse = h;
+        if (rule == AdhesionRule::held_bond && pull > 1)
+          {
+            LocalImpulse r{-h, 0};
+            EXPECT_TRUE(
+              release_bond(2 * h * pull / m, 0.0, 2 / m, h, 1e-9 / h, r));
+            bond_impulse = -r.n;
+            EXPECT_NEAR(bond_impulse, std::sqrt(1e-9 * m / (pull - 1)), 1e-15);
+          }
         if (pull < 1)
           {
             // Zero up to the rounding of the free velocity h F / m ~ 1e-3
@@ -109,16 +124,18 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
           {
             // First step: the bond gives at most f_c; relative velocity
             // 2 h (F - f_c) / m (a few ulps).
-            EXPECT_NEAR(separation_rate, 2 * h * (pull - 1) / m, 1e-15);
+            EXPECT_NEAR(separation_rate,
+                        2 * (h * pull - bond_impulse) / m,
+                        1e-15);
             for (int s = 0; s < 200; ++s)
               engine.step();
             // Once open the pair feels nothing: the relative velocity after
-            // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2 moves the
-            // gap by h (u_{k-1} + u_k) / 2 per step.
+            // step k is u_k = 2 (h k F - bond impulse) / m, and theta = 1/2
+            // moves the gap by h (u_{k-1} + u_k) / 2 per step.
             double expected = 0, u_previous = 0;
             for (int k = 1; k <= 201; ++k)
               {
-                const double u_k = 2 * h * (k * pull - 1) / m;
+                const double u_k = 2 * (h * k * pull - bond_impulse) / m;
                 expected += 0.5 * h * (u_previous + u_k);
                 u_previous = u_k;
               }
@@ -133,10 +150,11 @@ TEST(ContactDynamics, OnlyTheGapToleranceRuleCapturesAnOpenPair)
 {
   // Two disks at rest, a gap of half the tolerance apart, no force: the
   // gap-tolerance rule pulls them shut (the capture that makes its results
-  // depend on h); under contact history they never touched and stay put.
+  // depend on h); under the bond rules they never touched and stay put.
   const double tolerance = 1e-3, gap = 0.5 * tolerance;
-  for (const auto rule :
-       {AdhesionRule::gap_tolerance, AdhesionRule::contact_history})
+  for (const auto rule : {AdhesionRule::gap_tolerance,
+                          AdhesionRule::contact_history,
+                          AdhesionRule::held_bond})
     {
       SCOPED_TRACE(adhesion_rule_name(rule));
       ContactDynamics engine(tight_settings());
@@ -164,50 +182,155 @@ TEST(ContactDynamics, ABondMadeByATouchHoldsUntilTheBreakDistance)
   // although the pair was open when the run began. With 1.1 f_c the bond
   // breaks once the gap exceeds the break distance and never pulls again:
   // the separation speed then grows by exactly 2 h F / m per step.
-  for (const double pull : {0.9, 1.1})
+  for (const auto rule :
+       {AdhesionRule::contact_history, AdhesionRule::held_bond})
+    for (const double pull : {0.9, 1.1})
+      {
+        SCOPED_TRACE(adhesion_rule_name(rule) + " " + std::to_string(pull));
+        ContactDynamics engine(tight_settings());
+        engine.enable_adhesion(1 / pi, 1e-6, rule);
+        const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+        const auto b = engine.add_disk({1.01, 0.0}, 0.5, 1.0);
+        engine.set_velocity(b, {-1.0, 0.0}, 0.0);
+        for (int s = 0; s < 50; ++s)
+          engine.step();
+        const double u_closed = engine.velocity(b).x() - engine.velocity(a).x();
+        ASSERT_NEAR(u_closed, 0.0, 1e-14); // they met and move together
+        const double touching = engine.position(b).x() - engine.position(a).x();
+        engine.set_external_force(a, {-pull, 0}, 0);
+        engine.set_external_force(b, {pull, 0}, 0);
+        for (int s = 0; s < 200; ++s)
+          engine.step();
+        const double now = engine.position(b).x() - engine.position(a).x();
+        const double u   = engine.velocity(b).x() - engine.velocity(a).x();
+        if (pull < 1)
+          {
+            // Both disks drift at -1/2: positions round, the pair does not
+            // open.
+            EXPECT_NEAR(now, touching, 1e-12);
+            EXPECT_NEAR(u, 0.0, 1e-14);
+            // A held bond closes back even the rounding of the positions
+            // (an ulp of x ~ 0.1 over theta h^2, times m: ~1e-11).
+            const double f_tolerance =
+              rule == AdhesionRule::held_bond ? 1e-9 : 1e-12;
+            EXPECT_NEAR(engine.snapshot().contacts.at(0).f_n,
+                        -pull,
+                        f_tolerance);
+          }
+        else
+          {
+            EXPECT_GT(now - 1, 1e-3); // broke and kept separating
+            // The bond pulled (with f_c on each disk) for t_bond of the 200
+            // steps: u = 2 (F T - f_c t_bond) / m. The break distance is the
+            // tolerance from the collision's overlap (5e-4 here), so t_bond
+            // is the time to open by 1e-6 under the net pull, sqrt(tol m /
+            // (F - f_c)) = 2.8e-3, give or take a step -- not the 0.063 it
+            // takes to cross the overlap as well.
+            const double m      = engine.mass(a);
+            const double t_bond = pull * 200 * 1e-3 - 0.5 * u * m;
+            EXPECT_GT(t_bond, 0);
+            EXPECT_LT(t_bond, std::sqrt(1e-6 * m / (pull - 1)) + 2e-3);
+            engine.step();
+            const double du =
+              engine.velocity(b).x() - engine.velocity(a).x() - u;
+            EXPECT_NEAR(du, 2 * 1e-3 * pull / engine.mass(a), 1e-15);
+          }
+      }
+}
+
+TEST(ContactDynamics, AHeldBondSurvivesTheCreepOfAPressedSlidingPair)
+{
+  // Disk b lands on the fixed disk a at u = 1 (the first negative mid-step
+  // gap, -5e-4 from this start, stays as the overlap), then slides over it at
+  // v_t = 0.1 pressed by f_c. The velocity- level constraint lets the gap creep
+  // by ~(h v_t)^2 / 2 per step out of the overlap: 3e-5 in 1500 steps, beyond
+  // the break distance 1e-5. Then b is pulled off with 0.5 f_c. Under contact
+  // history the crept bond is gone and b leaves; held at its reference gap it
+  // resists the pull.
+  const double h = 2e-3, break_distance = 1e-5;
+  for (const auto rule :
+       {AdhesionRule::contact_history, AdhesionRule::held_bond})
     {
-      SCOPED_TRACE(pull);
-      ContactDynamics engine(tight_settings());
-      engine.enable_adhesion(1 / pi, 1e-6, AdhesionRule::contact_history);
+      SCOPED_TRACE(adhesion_rule_name(rule));
+      ContactDynamics engine(tight_settings(h));
+      engine.enable_adhesion(1 / pi, break_distance, rule); // f_c = 1
       const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
-      const auto b = engine.add_disk({1.01, 0.0}, 0.5, 1.0);
-      engine.set_velocity(b, {-1.0, 0.0}, 0.0);
-      for (int s = 0; s < 50; ++s)
+      for (const Dof dof : {Dof::x, Dof::y, Dof::rotation})
+        engine.impose_velocity(a, dof, 0.0);
+      const auto b = engine.add_disk({0.0, 1.0105}, 0.5, 1.0);
+      engine.set_velocity(b, {0.0, -1.0}, 0.0);
+      engine.impose_velocity(b, Dof::x, 0.1);
+      engine.impose_velocity(b, Dof::rotation, 0.0);
+      for (int s = 0; s < 6; ++s)
         engine.step();
-      const double u_closed = engine.velocity(b).x() - engine.velocity(a).x();
-      ASSERT_NEAR(u_closed, 0.0, 1e-14); // they met and move together
-      const double touching = engine.position(b).x() - engine.position(a).x();
-      engine.set_external_force(a, {-pull, 0}, 0);
-      engine.set_external_force(b, {pull, 0}, 0);
+      const double landed = engine.snapshot().contacts.at(0).gap;
+      ASSERT_NEAR(landed, -5e-4, 1e-5);
+      engine.set_external_force(b, {0.0, -1.0}, 0);
+      for (int s = 0; s < 1500; ++s)
+        engine.step();
+      const double crept = engine.snapshot().contacts.at(0).gap - landed;
+      const auto  &bonds = engine.bond_statistics();
+      EXPECT_EQ(bonds.bonded_contacts, 1500u); // the landing step bonded it
+      engine.set_external_force(b, {0.0, 0.5}, 0);
       for (int s = 0; s < 200; ++s)
         engine.step();
-      const double now = engine.position(b).x() - engine.position(a).x();
-      const double u   = engine.velocity(b).x() - engine.velocity(a).x();
-      if (pull < 1)
+      const double gap = (engine.position(b) - engine.position(a)).norm() - 1;
+      if (rule == AdhesionRule::contact_history)
         {
-          // Both disks drift at -1/2: positions round, the pair does not open.
-          EXPECT_NEAR(now, touching, 1e-12);
-          EXPECT_NEAR(u, 0.0, 1e-14);
-          EXPECT_NEAR(engine.snapshot().contacts.at(0).f_n, -pull, 1e-12);
+          EXPECT_GT(crept, 2 * break_distance);
+          EXPECT_GT(bonds.lapsed_while_pressed, 0u); // reported as such
+          EXPECT_GT(gap, 1e-2); // pulled off: 0.5 f_c / m t^2 / 2 ~ 0.04
         }
       else
         {
-          EXPECT_GT(now - 1, 1e-3); // broke and kept separating
-          // The bond pulled (with f_c on each disk) for t_bond of the 200
-          // steps: u = 2 (F T - f_c t_bond) / m. The break distance is the
-          // tolerance from the collision's overlap (5e-4 here), so t_bond
-          // is the time to open by 1e-6 under the net pull, sqrt(tol m /
-          // (F - f_c)) = 2.8e-3, give or take a step -- not the 0.063 it
-          // takes to cross the overlap as well.
-          const double m      = engine.mass(a);
-          const double t_bond = pull * 200 * 1e-3 - 0.5 * u * m;
-          EXPECT_GT(t_bond, 0);
-          EXPECT_LT(t_bond, std::sqrt(1e-6 * m / (pull - 1)) + 2e-3);
-          engine.step();
-          const double du = engine.velocity(b).x() - engine.velocity(a).x() - u;
-          EXPECT_NEAR(du, 2 * 1e-3 * pull / engine.mass(a), 1e-15);
+          // Closed back every step: what is left is the creep of the step
+          // since, below (h v_t)^2 / 2 = 2e-8.
+          EXPECT_LT(std::abs(crept), 2e-8);
+          EXPECT_EQ(bonds.lapsed_while_pressed, 0u);
+          EXPECT_LT(gap, landed + break_distance);
         }
     }
+}
+
+TEST(ContactDynamics, AKickedHeldBondLeavesAtTheExitSpeedOfItsZone)
+{
+  // Two touching disks bond at rest, then b is kicked away at u0. A
+  // constant f_c over the break distance d takes the relative speed to
+  // sqrt(u0^2 - 2 W f_c d) (W = 2 / m) if u0 exceeds the capture speed
+  // sqrt(2 W f_c d) = 0.071 here, and holds the pair otherwise. A held bond
+  // does this at any step: the steps inside the zone decelerate exactly
+  // (constant pull, trapezoidal positions) and the last one pulls only
+  // until the pair crosses the edge. Contact history pulls whole steps, so
+  // its exit speed depends on h.
+  const double d = 1e-3;
+  for (const auto rule :
+       {AdhesionRule::contact_history, AdhesionRule::held_bond})
+    for (const double u0 : {0.1, 0.06})
+      for (const double h : {1e-2, 1e-3, 1e-4})
+        {
+          SCOPED_TRACE(adhesion_rule_name(rule) + " u0 " + std::to_string(u0) +
+                       " h " + std::to_string(h));
+          ContactDynamics engine(tight_settings(h));
+          engine.enable_adhesion(1 / pi, d, rule); // f_c = 1
+          const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
+          const auto b = engine.add_disk({1.0, 0.0}, 0.5, 1.0);
+          engine.step(); // the touch bonds them
+          engine.set_velocity(b, {u0, 0.0}, 0.0);
+          for (int s = 0; s * h < 0.1; ++s)
+            engine.step();
+          const double W = 2 / engine.mass(a);
+          const double u = engine.velocity(b).x() - engine.velocity(a).x();
+          if (u0 * u0 > 2 * W * d)
+            {
+              const double exact = std::sqrt(u0 * u0 - 2 * W * d);
+              if (rule == AdhesionRule::held_bond)
+                EXPECT_NEAR(u, exact, 1e-12);
+              else if (h == 1e-2)
+                EXPECT_GT(std::abs(u - exact), 0.05 * exact); // 6 % off
+            }
+          else
+            EXPECT_NEAR(u, 0.0, 1e-12); // captured, and closed again
+        }
 }
 
 TEST(ContactDynamics, LockedDiskSticksOnAnInclineBelowTheFrictionAngle)

@@ -159,16 +159,20 @@ TEST(ShearCell, ShortShearRunsWithAndWithoutAdhesion)
 
 TEST(ShearCell, ResumedRunIsBitIdentical)
 {
-  // Dry, cohesive under contact history (the pairs' bonds are state), and
-  // cohesive with the conjugate-gradient NLGS (its directions are not).
+  // Dry, cohesive under contact history and held bonds (the pairs' bonds
+  // are state), and cohesive with the conjugate-gradient NLGS (its
+  // directions are not).
   auto cohesive            = tiny_cell();
   cohesive.adhesion_index  = 10;
   cohesive.adhesion_rule   = AdhesionRule::contact_history;
+  auto held                = cohesive;
+  held.adhesion_rule       = AdhesionRule::held_bond;
   auto accelerated         = cohesive;
   accelerated.acceleration = Acceleration::conjugate_gradient;
-  for (const auto &parameters : {tiny_cell(), cohesive, accelerated})
+  for (const auto &parameters : {tiny_cell(), cohesive, held, accelerated})
     {
       SCOPED_TRACE(parameters.adhesion_index);
+      SCOPED_TRACE(adhesion_rule_name(parameters.adhesion_rule));
       SCOPED_TRACE(acceleration_name(parameters.acceleration));
       ShearCell reference(parameters);
       reference.prepare();

@@ -78,10 +78,20 @@ namespace cohflow::dem
     /// Moreau-Jean collision leaves, or 0) by the tolerance: the break
     /// distance is the tolerance whatever the step. Never-touched pairs
     /// never pull.
-    contact_history
+    contact_history,
+    /// Contact history with the bond held at its reference gap: a bonded
+    /// pair's unilateral constraint is measured from the bond's smallest gap
+    /// instead of from max(0, gap), so it closes back to it. The velocity-
+    /// level constraint of a pressed pair that slides lets its gap creep by
+    /// ~(h v_t)^2 / (2 d) per step; under contact history that creep breaks
+    /// bonds that were never pulled open (at I = 0.01, eta = 10, h = 0.1 t0:
+    /// 4 % of the bonded contacts, docs/performance.md). Held, a bond opens
+    /// only when it is pulled at the adhesive limit.
+    held_bond
   };
 
-  /// "gap tolerance" or "contact history" (the parameter-file names).
+  /// "gap tolerance", "contact history" or "held bond" (the parameter-file
+  /// names).
   std::string
   adhesion_rule_name(AdhesionRule rule);
 
@@ -173,6 +183,18 @@ namespace cohflow::dem
     {
       return steps ? double(total_sweeps) / steps : 0.0;
     }
+  };
+
+  /// How the bonds of a history rule fare: contacts counted over every step
+  /// since the last reset_summary() (not part of the checkpoint).
+  struct BondStatistics
+  {
+    std::uint64_t bonded_contacts = 0; ///< contacts of a bonded pair
+    /// Of those, the ones past the break distance while their pair was
+    /// pressed (last normal impulse compressive): bonds lost to the creep
+    /// of a sliding pair's gap, not to a pull. AdhesionRule::held_bond
+    /// keeps them.
+    std::uint64_t lapsed_while_pressed = 0;
   };
 
   /// One line for the run log, e.g. "12000 steps, 210.3 sweeps/step (max
@@ -343,6 +365,11 @@ namespace cohflow::dem
     {
       return summary_;
     }
+    const BondStatistics &
+    bond_statistics() const
+    {
+      return bonds_;
+    }
     MemoryUse
     memory_use() const;
     /// Starts a new accumulation (e.g. between compaction and shear).
@@ -350,6 +377,7 @@ namespace cohflow::dem
     reset_summary()
     {
       summary_ = SolverSummary();
+      bonds_   = BondStatistics();
     }
 
     // --- pieces of a step, public for the benchmarks ------------------
@@ -461,6 +489,13 @@ namespace cohflow::dem
       std::vector<std::uint8_t>    general;
       std::vector<double>          cohesion; ///< f_c h (adhesion only)
       std::vector<double>          gap;
+      /// Held bonds (adhesion only; not part of the checkpoint, rebuilt each
+      /// step): the rest of the break distance from the pair's gap at the
+      /// start of the step over h (+infinity for other contacts), the
+      /// pair's separation speed at the start of the step, and whether the
+      /// solve released the bond within the step (release_bond()).
+      std::vector<double>       zone, start_speed;
+      std::vector<std::uint8_t> released;
 
       /// @p f on each array and @p field(records, member) on each member of
       /// the two records, in the checkpoint's order (that of the arrays
@@ -524,6 +559,13 @@ namespace cohflow::dem
                   double      dx,
                   double      dy,
                   double      dist) const;
+    /// How far the mid-step prediction moved two bodies apart along the
+    /// unit normal (nx, ny) from a to b (translation only).
+    double
+    predicted_separation(std::size_t a,
+                         std::size_t b,
+                         double      nx,
+                         double      ny) const;
     /// Lever-arm terms and Delassus block of the contact of disks i, j.
     struct ContactFrame
     {
@@ -587,6 +629,23 @@ namespace cohflow::dem
     /// given its pair's bond_gap.
     bool
     adheres(double gap, double bond_gap) const;
+    /// Contact history or held bond: bonds are state of the pairs.
+    bool
+    bonds_have_history() const;
+    /// The gap the Signorini condition lets contact @p gap close this step
+    /// (approach = signorini_gap / (theta h)), given the bond_gap of a pair
+    /// that pulls this step (unbonded otherwise).
+    double
+    signorini_gap(double gap, double bond_gap) const;
+    /// Whether a pair pulls under held_bond: a bond while its gap at the
+    /// start of the step is within the break distance of its reference
+    /// (the step that crosses the zone edge pulls for its part of the step,
+    /// release_bond()), a touch (mid-step gap <= 0) bonds.
+    bool
+    holds(double gap, double start_gap, double bond_gap) const;
+    /// BondStatistics of a contact whose pair is bonded (finite bond_gap).
+    void
+    count_bond(bool pulls, double last_r_n);
     void
     store_impulses();
     /// The contact-history state machine of one pair after the solve of
@@ -618,5 +677,6 @@ namespace cohflow::dem
     std::vector<BodyDirection>  body_direction_; ///< not part of the state
     StepStatistics              last_step_;
     SolverSummary               summary_;
+    BondStatistics              bonds_; ///< not part of the state
   };
 } // namespace cohflow::dem
