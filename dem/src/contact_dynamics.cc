@@ -526,19 +526,6 @@ namespace cohflow::dem
     return std::max(0.0, w);
   }
 
-  double
-  ContactDynamics::predicted_separation(std::size_t a,
-                                        std::size_t b,
-                                        double      nx,
-                                        double      ny) const
-  {
-    const double move_x =
-      (body_.x_mid[b] - body_.x[b]) - (body_.x_mid[a] - body_.x[a]);
-    const double move_y =
-      (body_.y_mid[b] - body_.y[b]) - (body_.y_mid[a] - body_.y[a]);
-    return move_x * nx + move_y * ny;
-  }
-
   ContactDynamics::ContactFrame
   ContactDynamics::frame(std::size_t i,
                          std::size_t j,
@@ -592,9 +579,6 @@ namespace cohflow::dem
   {
     contact_.for_each([](auto &v) { v.clear(); },
                       [](auto &records, auto) { records.clear(); });
-    contact_.zone.clear();
-    contact_.start_speed.clear();
-    contact_.released.clear();
     const double h        = settings_.time_step;
     const double fc_scale = 2 * pi * chi_ * h;
     for (const std::uint32_t p : pair_.order)
@@ -616,16 +600,8 @@ namespace cohflow::dem
             continue;
           }
         const double nx = dx / dist, ny = dy / dist;
-        const auto   f  = frame(i, j, nx, ny);
-        const bool held = adhesion && adhesion_rule_ == AdhesionRule::held_bond;
-        // A held bond's gap at the start of the step: the mid-step one less
-        // what the prediction moved the bodies apart (translation only).
-        const double moved =
-          held ? predicted_separation(a, b, dx / dist, dy / dist) : 0.0;
-        const double start_gap = gap - moved;
-        const bool   pulls =
-          adhesion && (held ? holds(gap, start_gap, pair_.bond_gap[p]) :
-                              adheres(gap, pair_.bond_gap[p]));
+        const auto   f     = frame(i, j, nx, ny);
+        const bool   pulls = adhesion && adheres(gap, pair_.bond_gap[p]);
         if (adhesion && std::isfinite(pair_.bond_gap[p]))
           count_bond(pulls, pair_.r_n[p]);
         contact_.pair.push_back(static_cast<std::uint32_t>(p));
@@ -646,18 +622,8 @@ namespace cohflow::dem
         contact_.general.push_back(f.general);
         contact_.gap.push_back(gap);
         if constexpr (adhesion)
-          {
-            contact_.cohesion.push_back(pulls ? fc_scale * std::sqrt(ri * rj) :
-                                                0.0);
-            const double reference = std::min(pair_.bond_gap[p], gap);
-            contact_.zone.push_back(
-              held && pulls ?
-                std::max(reference + adhesion_gap_tolerance_ - start_gap, 0.0) /
-                  h :
-                std::numeric_limits<double>::infinity());
-            contact_.start_speed.push_back(moved / ((1 - theta) * h));
-            contact_.released.push_back(0);
-          }
+          contact_.cohesion.push_back(pulls ? fc_scale * std::sqrt(ri * rj) :
+                                              0.0);
       }
   }
 
@@ -757,20 +723,8 @@ namespace cohflow::dem
     const double q_t = u_t - (general ? w.nt * r_n + w.tt * r_t : w.tt * r_t);
     LocalImpulse r;
     if constexpr (adhesion)
-      {
-        // A held bond that leaves its zone within the step is released
-        // (zone = +infinity for every other contact).
-        const double pull     = contact_.cohesion[k];
-        const bool   released = pull > 0 && release_bond(q_n - c.approach,
-                                                       contact_.start_speed[k],
-                                                       w.nn,
-                                                       pull,
-                                                       contact_.zone[k],
-                                                       r);
-        if (!released)
-          r = solve_adhesive_contact<general>(q_n, q_t, w, mu, pull);
-        contact_.released[k] = released;
-      }
+      r =
+        solve_adhesive_contact<general>(q_n, q_t, w, mu, contact_.cohesion[k]);
     else if constexpr (general)
       r = solve_general_contact(q_n, q_t, w, mu);
     else
@@ -939,14 +893,6 @@ namespace cohflow::dem
       ++bonds_.lapsed_while_pressed;
   }
 
-  bool
-  ContactDynamics::holds(double gap, double start_gap, double bond_gap) const
-  {
-    if (bond_gap == unbonded)
-      return gap <= 0;
-    return start_gap <= bond_gap + adhesion_gap_tolerance_;
-  }
-
   double
   ContactDynamics::signorini_gap(double gap, double bond_gap) const
   {
@@ -991,9 +937,7 @@ namespace cohflow::dem
     // break from there keeps the adhesion range at the tolerance instead of
     // that overlap, theta h u (docs/performance.md, adhesion rule study).
     const bool pulled = contact_.cohesion[k] > 0;
-    if (contact_.released[k])
-      bond_gap = broken; // left its zone: no pull again before a new touch
-    else if (contact_.hot[k].r_n > 0 || pulled)
+    if (contact_.hot[k].r_n > 0 || pulled)
       bond_gap = std::min({bond_gap == broken ? 0.0 : bond_gap, gap, 0.0});
     else if (bond_gap != unbonded && gap <= 0)
       bond_gap = broken; // broke inside the overlap: no re-bonding there

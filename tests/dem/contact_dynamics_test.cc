@@ -1,5 +1,4 @@
 #include <dem/contact_dynamics.h>
-#include <dem/local_solver.h>
 
 #include <gtest/gtest.h>
 
@@ -97,19 +96,6 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
         const double m = engine.mass(a), h = 1e-3;
         const double separation_rate =
           engine.velocity(b).x() - engine.velocity(a).x();
-        // The bond's impulse in the step that opens it: f_c h, except for a
-        // held bond, which pulls only for the time the net pull takes to
-        // open the pair by the break distance 1e-9, sqrt(2e-9 m / (2 (F -
-        // f_c))) = 8.9e-5 (release_bond(): at rest, free speed 2 h F / m).
-        double bond_impulse = h;
-        if (rule == AdhesionRule::held_bond && pull > 1)
-          {
-            LocalImpulse r{-h, 0};
-            EXPECT_TRUE(
-              release_bond(2 * h * pull / m, 0.0, 2 / m, h, 1e-9 / h, r));
-            bond_impulse = -r.n;
-            EXPECT_NEAR(bond_impulse, std::sqrt(1e-9 * m / (pull - 1)), 1e-15);
-          }
         if (pull < 1)
           {
             // Zero up to the rounding of the free velocity h F / m ~ 1e-3
@@ -124,18 +110,16 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
           {
             // First step: the bond gives at most f_c; relative velocity
             // 2 h (F - f_c) / m (a few ulps).
-            EXPECT_NEAR(separation_rate,
-                        2 * (h * pull - bond_impulse) / m,
-                        1e-15);
+            EXPECT_NEAR(separation_rate, 2 * h * (pull - 1) / m, 1e-15);
             for (int s = 0; s < 200; ++s)
               engine.step();
             // Once open the pair feels nothing: the relative velocity after
-            // step k is u_k = 2 (h k F - bond impulse) / m, and theta = 1/2
+            // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2
             // moves the gap by h (u_{k-1} + u_k) / 2 per step.
             double expected = 0, u_previous = 0;
             for (int k = 1; k <= 201; ++k)
               {
-                const double u_k = 2 * (h * k * pull - bond_impulse) / m;
+                const double u_k = 2 * h * (k * pull - 1) / m;
                 expected += 0.5 * h * (u_previous + u_k);
                 u_previous = u_k;
               }
@@ -290,47 +274,6 @@ TEST(ContactDynamics, AHeldBondSurvivesTheCreepOfAPressedSlidingPair)
           EXPECT_LT(gap, landed + break_distance);
         }
     }
-}
-
-TEST(ContactDynamics, AKickedHeldBondLeavesAtTheExitSpeedOfItsZone)
-{
-  // Two touching disks bond at rest, then b is kicked away at u0. A
-  // constant f_c over the break distance d takes the relative speed to
-  // sqrt(u0^2 - 2 W f_c d) (W = 2 / m) if u0 exceeds the capture speed
-  // sqrt(2 W f_c d) = 0.071 here, and holds the pair otherwise. A held bond
-  // does this at any step: the steps inside the zone decelerate exactly
-  // (constant pull, trapezoidal positions) and the last one pulls only
-  // until the pair crosses the edge. Contact history pulls whole steps, so
-  // its exit speed depends on h.
-  const double d = 1e-3;
-  for (const auto rule :
-       {AdhesionRule::contact_history, AdhesionRule::held_bond})
-    for (const double u0 : {0.1, 0.06})
-      for (const double h : {1e-2, 1e-3, 1e-4})
-        {
-          SCOPED_TRACE(adhesion_rule_name(rule) + " u0 " + std::to_string(u0) +
-                       " h " + std::to_string(h));
-          ContactDynamics engine(tight_settings(h));
-          engine.enable_adhesion(1 / pi, d, rule); // f_c = 1
-          const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
-          const auto b = engine.add_disk({1.0, 0.0}, 0.5, 1.0);
-          engine.step(); // the touch bonds them
-          engine.set_velocity(b, {u0, 0.0}, 0.0);
-          for (int s = 0; s * h < 0.1; ++s)
-            engine.step();
-          const double W = 2 / engine.mass(a);
-          const double u = engine.velocity(b).x() - engine.velocity(a).x();
-          if (u0 * u0 > 2 * W * d)
-            {
-              const double exact = std::sqrt(u0 * u0 - 2 * W * d);
-              if (rule == AdhesionRule::held_bond)
-                EXPECT_NEAR(u, exact, 1e-12);
-              else if (h == 1e-2)
-                EXPECT_GT(std::abs(u - exact), 0.05 * exact); // 6 % off
-            }
-          else
-            EXPECT_NEAR(u, 0.0, 1e-12); // captured, and closed again
-        }
 }
 
 TEST(ContactDynamics, LockedDiskSticksOnAnInclineBelowTheFrictionAngle)

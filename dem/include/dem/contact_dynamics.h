@@ -489,13 +489,6 @@ namespace cohflow::dem
       std::vector<std::uint8_t>    general;
       std::vector<double>          cohesion; ///< f_c h (adhesion only)
       std::vector<double>          gap;
-      /// Held bonds (adhesion only; not part of the checkpoint, rebuilt each
-      /// step): the rest of the break distance from the pair's gap at the
-      /// start of the step over h (+infinity for other contacts), the
-      /// pair's separation speed at the start of the step, and whether the
-      /// solve released the bond within the step (release_bond()).
-      std::vector<double>       zone, start_speed;
-      std::vector<std::uint8_t> released;
 
       /// @p f on each array and @p field(records, member) on each member of
       /// the two records, in the checkpoint's order (that of the arrays
@@ -559,13 +552,6 @@ namespace cohflow::dem
                   double      dx,
                   double      dy,
                   double      dist) const;
-    /// How far the mid-step prediction moved two bodies apart along the
-    /// unit normal (nx, ny) from a to b (translation only).
-    double
-    predicted_separation(std::size_t a,
-                         std::size_t b,
-                         double      nx,
-                         double      ny) const;
     /// Lever-arm terms and Delassus block of the contact of disks i, j.
     struct ContactFrame
     {
@@ -637,12 +623,6 @@ namespace cohflow::dem
     /// that pulls this step (unbonded otherwise).
     double
     signorini_gap(double gap, double bond_gap) const;
-    /// Whether a pair pulls under held_bond: a bond while its gap at the
-    /// start of the step is within the break distance of its reference
-    /// (the step that crosses the zone edge pulls for its part of the step,
-    /// release_bond()), a touch (mid-step gap <= 0) bonds.
-    bool
-    holds(double gap, double start_gap, double bond_gap) const;
     /// BondStatistics of a contact whose pair is bonded (finite bond_gap).
     void
     count_bond(bool pulls, double last_r_n);

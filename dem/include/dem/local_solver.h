@@ -120,43 +120,4 @@ namespace cohflow::dem
     r.n -= c;
     return r;
   }
-  /// Whether a held bond leaves its zone within the step, and its impulse
-  /// if so. Over the step the pair's normal velocity goes from u0 (its
-  /// separation speed at the start of the step) to q0 (the contact's
-  /// velocity without its own impulse, gap closure excluded) as if under a
-  /// constant acceleration, and the full pull c = f_c h removes c W_nn of it
-  /// at a constant rate: the gap grows by s(t) = u0 t + g t^2 / 2 with
-  /// g h = q0 - u0 - c W_nn. With D the rest of the break distance from the
-  /// start of the step over h, the pair first reaches the zone edge at
-  ///   t / h = 2 D / (u0 + sqrt(u0^2 + 2 g h D)),
-  /// if that root is real, positive and at most 1. The bond then pulls only
-  /// until t: the impulse is (-c t / h, 0). A kick leaves at the exit speed
-  /// of a constant f_c over the break distance, a steady pull above f_c
-  /// after the time it takes to open by it, whatever h; below f_c nothing is
-  /// released. Otherwise returns false and leaves @p r alone: the pair stays
-  /// in its zone and the shifted law applies. D = +infinity: not a held
-  /// bond.
-  inline bool
-  release_bond(const double  q0_n,
-               const double  u0_n,
-               const double  w_nn,
-               const double  c,
-               const double  zone,
-               LocalImpulse &r)
-  {
-    if (zone == HUGE_VAL)
-      return false;
-    const double gh           = q0_n - u0_n - c * w_nn;
-    const double discriminant = u0_n * u0_n + 2 * gh * zone;
-    if (!(discriminant >= 0))
-      return false;
-    const double denominator = u0_n + std::sqrt(discriminant);
-    if (!(denominator > 0))
-      return false;
-    const double share = 2 * zone / denominator;
-    if (!(share <= 1))
-      return false;
-    r = {-c * share, 0.0};
-    return true;
-  }
 } // namespace cohflow::dem
