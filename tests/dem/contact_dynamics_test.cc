@@ -78,8 +78,8 @@ namespace
 
 TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
 {
-  // f_c = 2 pi chi sqrt(R R) = pi chi = 1 for chi = 1/pi. Both rules: a
-  // touching pair is at contact for either.
+  // f_c = 2 pi chi sqrt(R R) = pi chi = 1 for chi = 1/pi. Every rule: a
+  // touching pair is at contact for each.
   for (const auto rule : {AdhesionRule::gap_tolerance,
                           AdhesionRule::contact_history,
                           AdhesionRule::held_bond})
@@ -114,8 +114,8 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
             for (int s = 0; s < 200; ++s)
               engine.step();
             // Once open the pair feels nothing: the relative velocity after
-            // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2
-            // moves the gap by h (u_{k-1} + u_k) / 2 per step.
+            // step k is u_k = 2 h (k F - f_c) / m, and theta = 1/2 moves the
+            // gap by h (u_{k-1} + u_k) / 2 per step.
             double expected = 0, u_previous = 0;
             for (int k = 1; k <= 201; ++k)
               {
@@ -226,7 +226,7 @@ TEST(ContactDynamics, AHeldBondSurvivesTheCreepOfAPressedSlidingPair)
 {
   // Disk b lands on the fixed disk a at u = 1 (the first negative mid-step
   // gap, -5e-4 from this start, stays as the overlap), then slides over it at
-  // v_t = 0.1 pressed by f_c. The velocity- level constraint lets the gap creep
+  // v_t = 0.1 pressed by f_c. The velocity-level constraint lets the gap creep
   // by ~(h v_t)^2 / 2 per step out of the overlap: 3e-5 in 1500 steps, beyond
   // the break distance 1e-5. Then b is pulled off with 0.5 f_c. Under contact
   // history the crept bond is gone and b leaves; held at its reference gap it
