@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -664,25 +666,49 @@ namespace cohflow::dem
   ContactDynamics::SweepResult
   ContactDynamics::sweep(bool forward, double beta)
   {
-    SweepResult        result;
     const SweepFactors f{settings_.friction, settings_.relaxation, beta};
-    const auto         n = static_cast<std::ptrdiff_t>(n_contacts());
-    for (std::ptrdiff_t s = 0; s < n; ++s)
-      {
-        const std::size_t k = forward ? s : n - 1 - s;
-        // Most contacts are between two plain disks; the wall contacts are
-        // the exception (laid out off the straight path).
-        if (__builtin_expect(contact_.general[k], 0))
-          update_contact<adhesion, record, true>(k, f, result);
-        else
-          update_contact<adhesion, record, false>(k, f, result);
-      }
+    return f.omega != 1.0 ? sweep<adhesion, record, true>(forward, f) :
+                            sweep<adhesion, record, false>(forward, f);
+  }
+
+  template <bool adhesion, bool record, bool relaxed>
+  ContactDynamics::SweepResult
+  ContactDynamics::sweep(bool forward, const SweepFactors &f)
+  {
+    // Copies in registers: the velocity stores could alias f otherwise.
+    const SweepFactors   factors = f;
+    SweepResult          result;
+    const std::ptrdiff_t n    = n_contacts();
+    const std::ptrdiff_t step = forward ? 1 : -1;
+    const std::ptrdiff_t end  = forward ? n : -1;
+    for (std::ptrdiff_t k = forward ? 0 : n - 1; k != end; k += step)
+      // Most contacts are between two plain disks; the wall contacts are
+      // the exception (laid out off the straight path).
+      if (__builtin_expect(contact_.general[k], 0))
+        update_contact<adhesion, record, relaxed, true>(k, factors, result);
+      else
+        update_contact<adhesion, record, relaxed, false>(k, factors, result);
     return result;
   }
 
+  namespace
+  {
+    /// x != 0 || y != 0, exactly (a NaN is not zero), in one integer test
+    /// instead of two NaN-aware comparisons: both are zeros iff their bits,
+    /// the signs left out, are all zero.
+    inline bool
+    either_nonzero(double x, double y)
+    {
+      std::uint64_t a, b;
+      std::memcpy(&a, &x, sizeof a);
+      std::memcpy(&b, &y, sizeof b);
+      return ((a | b) << 1) != 0;
+    }
+  } // namespace
+
   // With general == false (two plain disks) a_n = b_n = W_nt = 0 exactly, and
   // the terms they multiply are left out: they add only signed zeros.
-  template <bool adhesion, bool record, bool general>
+  template <bool adhesion, bool record, bool relaxed, bool general>
   inline void
   ContactDynamics::update_contact(std::size_t         k,
                                   const SweepFactors &f,
@@ -729,7 +755,7 @@ namespace cohflow::dem
       r = solve_general_contact(q_n, q_t, w, mu);
     else
       r = solve_diagonal_contact(q_n, q_t, w, mu);
-    if (omega != 1.0)
+    if constexpr (relaxed)
       {
         const double f_c = adhesion ? contact_.cohesion[k] : 0.0;
         r                = project_on_cone(
@@ -743,21 +769,31 @@ namespace cohflow::dem
         contact_.hot[k].r_n = r_n; // corrected, even if the sweep
         contact_.hot[k].r_t = r_t; // leaves it
       }
-    if (dr_n != 0 || dr_t != 0)
+    // An unchanged contact would add +0 to both statistics: it is skipped.
+    if (either_nonzero(dr_n, dr_t))
       {
         apply_impulse<general>(g, dr_n, dr_t);
         contact_.hot[k].r_n = r.n;
         contact_.hot[k].r_t = r.t;
+        const double dr2    = dr_n * dr_n + dr_t * dr_t;
+        result.sum_dr2 += dr2;
+        result.max_dr2 = std::max(result.max_dr2, dr2);
       }
-    const double dr2 = dr_n * dr_n + dr_t * dr_t;
-    result.sum_dr2 += dr2;
-    result.max_dr2 = std::max(result.max_dr2, dr2);
-    // Without adhesion r_n >= 0 and |r_t| <= mu r_n: active iff r_n > 0
-    // (one comparison instead of two NaN-aware ones).
-    if (adhesion ? (r.n != 0 || r.t != 0) : r.n > 0)
+    if constexpr (adhesion)
       {
-        ++result.n_active;
-        result.sum_abs_rn += std::abs(r.n);
+        if (either_nonzero(r.n, r.t))
+          {
+            ++result.n_active;
+            result.sum_abs_rn += std::abs(r.n);
+          }
+      }
+    else
+      {
+        // Without adhesion r_n >= 0 (or -0) and |r_t| <= mu r_n: active iff
+        // r_n > 0, and adding the zeros of the others leaves the sum as it
+        // was, bit for bit: no branch.
+        result.n_active += r.n > 0;
+        result.sum_abs_rn += r.n;
       }
   }
 
@@ -771,9 +807,10 @@ namespace cohflow::dem
         return r.sum_dr2 == 0;
       }
     const double mean_r = r.sum_abs_rn / r.n_active;
-    if (!(mean_r > 0))
+    if (!(mean_r > 0)) // zero, or NaN (a NaN impulse is in the sum)
       {
-        stats.mean_residual = stats.max_residual = 0;
+        stats.mean_residual = stats.max_residual =
+          std::isnan(mean_r) ? mean_r : 0.0;
         return r.sum_dr2 == 0;
       }
     stats.mean_residual = std::sqrt(r.sum_dr2 / r.n_active) / mean_r;

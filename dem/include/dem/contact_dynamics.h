@@ -590,9 +590,14 @@ namespace cohflow::dem
     {
       double mu, omega, beta;
     };
+    /// The sweep itself; @p relaxed: omega != 1 (a loop-invariant test kept
+    /// out of the loop).
+    template <bool adhesion, bool record, bool relaxed>
+    SweepResult
+    sweep(bool forward, const SweepFactors &f);
     /// One contact's update within sweep(); @p general as the contact's
     /// flag in ContactArrays::general.
-    template <bool adhesion, bool record, bool general>
+    template <bool adhesion, bool record, bool relaxed, bool general>
     void
     update_contact(std::size_t k, const SweepFactors &f, SweepResult &result);
     template <bool adhesion>
