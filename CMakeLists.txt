@@ -44,16 +44,8 @@ find_package(Threads REQUIRED)
 enable_testing()
 include(GoogleTest)
 
-add_subdirectory(dem)
-add_subdirectory(coupling)
-add_subdirectory(continuum)
-add_subdirectory(apps)
-add_subdirectory(tests)
-if(benchmark_FOUND)
-  add_subdirectory(bench)
-endif()
-
-# Formatting with deal.II's style (clang-format 14).
+# Formatting with deal.II's style (clang-format 14); before tests/, whose
+# format test needs CLANG_FORMAT on the first configure too.
 find_program(CLANG_FORMAT NAMES clang-format-14 clang-format)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE COHFLOW_FORMAT_SOURCES CONFIGURE_DEPENDS
@@ -69,4 +61,13 @@ if(CLANG_FORMAT)
   add_custom_target(check_format
     COMMAND ${CLANG_FORMAT} --dry-run --Werror ${COHFLOW_FORMAT_SOURCES}
     COMMENT "Checking deal.II formatting")
+endif()
+
+add_subdirectory(dem)
+add_subdirectory(coupling)
+add_subdirectory(continuum)
+add_subdirectory(apps)
+add_subdirectory(tests)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
 endif()
