@@ -264,15 +264,16 @@ namespace cohflow::dem
   std::string
   adhesion_rule_name(AdhesionRule rule)
   {
-    switch (rule)
+    switch (rule) // no default: -Wswitch names a rule added without a name
       {
+        case AdhesionRule::gap_tolerance:
+          return "gap tolerance";
         case AdhesionRule::contact_history:
           return "contact history";
         case AdhesionRule::held_bond:
           return "held bond";
-        default:
-          return "gap tolerance";
       }
+    throw std::invalid_argument("adhesion_rule_name: not an AdhesionRule");
   }
 
   AdhesionRule
@@ -675,7 +676,7 @@ namespace cohflow::dem
   ContactDynamics::SweepResult
   ContactDynamics::sweep(bool forward, const SweepFactors &f)
   {
-    // Copies in registers: the velocity stores could alias f otherwise.
+    // A local copy: the velocity stores could alias f and force reloads.
     const SweepFactors   factors = f;
     SweepResult          result;
     const std::ptrdiff_t n    = n_contacts();
