@@ -3,7 +3,7 @@
 #include <coupling/fits.h>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
+#include <scratch.h>
 
 #include <atomic>
 #include <cmath>
@@ -19,10 +19,7 @@ namespace
   fs::path
   scratch(const std::string &name)
   {
-    const fs::path dir = fs::temp_directory_path() /
-                         ("cohflow_campaign_" + std::to_string(getpid()));
-    fs::create_directories(dir);
-    return dir / name;
+    return cohflow::testing::scratch_file("campaign", name);
   }
 
   /// A test double for the DEM: the paper's closed forms with noise drawn

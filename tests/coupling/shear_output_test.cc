@@ -10,7 +10,7 @@
 #include <coupling/vtu.h>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
+#include <scratch.h>
 
 #include <cmath>
 #include <fstream>
@@ -26,10 +26,7 @@ namespace
   fs::path
   scratch_dir()
   {
-    const fs::path dir = fs::temp_directory_path() /
-                         ("cohflow_shear_out_" + std::to_string(getpid()));
-    fs::create_directories(dir);
-    return dir;
+    return cohflow::testing::scratch_directory("shear_out");
   }
 
   // A record with sigma = [[p, -tau], [-tau, p]] (q = tau) and a velocity
