@@ -14,7 +14,10 @@ rm -rf "$out"
 pid=$!
 for _ in $(seq 1 6000); do # at most 300 s
   compgen -G "$out/cells/*.checkpoint" >/dev/null && break
-  kill -0 $pid 2>/dev/null || fail "the campaign ended before any checkpoint"
+  if ! kill -0 $pid 2>/dev/null; then
+    wait $pid
+    fail "the campaign ended (exit status $?) before any checkpoint"
+  fi
   sleep 0.05
 done
 kill -9 $pid
