@@ -8,7 +8,7 @@
 
 #include <deal.II/base/parameter_handler.h>
 
-#include <coupling/campaign.h>
+#include <coupling/campaign_cell.h>
 #include <coupling/fits.h>
 
 #include <vector>

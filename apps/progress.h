@@ -2,8 +2,9 @@
 
 // Progress output of long verbs.
 
+#include <coupling/timing.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -11,13 +12,8 @@
 
 namespace cohflow::apps
 {
-  using Clock = std::chrono::steady_clock;
-
-  inline double
-  seconds_since(Clock::time_point start)
-  {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-  }
+  using coupling::Clock;
+  using coupling::seconds_since;
 
   /// A duration for a progress line or an ETA: "42s", "3m07s", "2h05m".
   inline std::string

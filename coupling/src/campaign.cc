@@ -1,49 +1,27 @@
 #include <coupling/campaign.h>
-#include <coupling/output_directory.h>
-#include <coupling/shear_recorder.h>
+#include <coupling/timing.h>
 #include <dem/binary_io.h>
 
 // The C API only (MPI::MPI_C): no C++ bindings.
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <exception>
-#include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 namespace cohflow::coupling
 {
   namespace
   {
-    using Clock = std::chrono::steady_clock;
-
-    double
-    seconds_since(Clock::time_point start)
-    {
-      return std::chrono::duration<double>(Clock::now() - start).count();
-    }
-
-    /// CPU time of the calling thread: a cell's cost on one core, whatever
-    /// else the machine runs.
-    double
-    thread_cpu_seconds()
-    {
-      timespec t{};
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-      return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-    }
-
     /// Runs a cell; never throws. The campaign, not the runner, owns the
     /// key, targets and seed of the record; it adds this session's wall
     /// and CPU time to what the runner reports from earlier sessions.
@@ -497,230 +475,5 @@ namespace cohflow::coupling
     if (mpi_on)
       MPI_Comm_free(&comm);
     return report;
-  }
-
-  // ------------------------------------------------------------ real DEM
-
-  namespace
-  {
-    std::string
-    join(const std::vector<std::string> &lines)
-    {
-      std::string out;
-      for (const auto &l : lines)
-        out += (out.empty() ? "" : "; ") + l;
-      return out;
-    }
-
-    CellStatus
-    status_of(const ShearSummary &s)
-    {
-      if (s.band.shear_band)
-        return CellStatus::shear_band;
-      if (!s.steady.reached || !s.errors_converged ||
-          s.nlgs_steps_not_converged > 0)
-        return CellStatus::not_converged;
-      return CellStatus::ok;
-    }
-  } // namespace
-
-  std::filesystem::path
-  cell_checkpoint_file(const ShearCellSetup &setup, const CellKey &key)
-  {
-    if (setup.checkpoint_directory.empty() || !(setup.checkpoint_interval > 0))
-      return {};
-    return setup.checkpoint_directory / (cell_name(key) + ".checkpoint");
-  }
-
-  namespace
-  {
-    constexpr const char *cell_checkpoint_tag = "cohflow campaign cell v1";
-
-    /// A cell part-way through its shear: the DEM state, the records so
-    /// far and the time spent, on disk at record boundaries (where the
-    /// recorder's accumulators are empty), so that a resumed cell takes
-    /// the uninterrupted one's steps and records bit for bit.
-    class CellProgress
-    {
-    public:
-      CellProgress(const ShearCellSetup &setup, const CellTask &task)
-        : file(cell_checkpoint_file(setup, task.key))
-        , task(task)
-        , interval(setup.checkpoint_interval)
-        , session_start(Clock::now())
-        , session_cpu_start(thread_cpu_seconds())
-      {}
-
-      /// Restores @p cell and @p recorder from the checkpoint if there is
-      /// one; throws for one of another task or a corrupt file.
-      bool
-      restore(dem::ShearCell &cell, ShearRecorder &recorder)
-      {
-        if (file.empty() || !std::filesystem::exists(file))
-          return false;
-        std::ifstream in(file, std::ios::binary);
-        try
-          {
-            dem::binary::expect_tag(in, cell_checkpoint_tag);
-            std::uint64_t seed            = 0;
-            double        inertial_number = 0, adhesion_index = 0;
-            dem::binary::read(in, seed);
-            dem::binary::read(in, inertial_number);
-            dem::binary::read(in, adhesion_index);
-            if (seed != task.seed || inertial_number != task.inertial_number ||
-                adhesion_index != task.adhesion_index)
-              throw std::runtime_error("written for another cell (seed, I "
-                                       "or eta differ)");
-            dem::binary::read(in, earlier_wall);
-            dem::binary::read(in, earlier_cpu);
-            cell.load_state(in);
-            recorder.load(in);
-          }
-        catch (const std::exception &e)
-          {
-            throw std::runtime_error("cannot resume the cell from '" +
-                                     file.string() + "': " + e.what());
-          }
-        next = (std::floor(cell.strain() / interval + 1e-9) + 1) * interval;
-        return true;
-      }
-
-      void
-      started_fresh()
-      {
-        next = interval;
-      }
-
-      /// Saves a checkpoint when @p cell has passed the next interval.
-      void
-      after_record(const dem::ShearCell &cell, const ShearRecorder &recorder)
-      {
-        if (file.empty() || cell.strain() < next)
-          return;
-        write_atomically(file, [&](const std::filesystem::path &tmp) {
-          std::ofstream out(tmp, std::ios::binary);
-          dem::binary::write_tag(out, cell_checkpoint_tag);
-          dem::binary::write(out, task.seed);
-          dem::binary::write(out, task.inertial_number);
-          dem::binary::write(out, task.adhesion_index);
-          dem::binary::write(out, wall_seconds());
-          dem::binary::write(out, cpu_seconds());
-          cell.save_state(out);
-          recorder.save(out);
-          out.flush();
-          if (!out)
-            throw OutputError("cannot write the checkpoint " + tmp.string());
-        });
-        next += interval;
-      }
-
-      /// The cell is done: its record is about to enter the table.
-      void
-      finished() const
-      {
-        if (!file.empty())
-          std::filesystem::remove(file);
-      }
-
-      /// Spent in earlier sessions (up to their last checkpoint): the
-      /// campaign adds this session's time.
-      double
-      earlier_wall_seconds() const
-      {
-        return earlier_wall;
-      }
-
-      double
-      earlier_cpu_seconds() const
-      {
-        return earlier_cpu;
-      }
-
-    private:
-      std::filesystem::path file;
-      CellTask              task;
-      double                interval;
-      double                next         = 0;
-      double                earlier_wall = 0;
-      double                earlier_cpu  = 0;
-      Clock::time_point     session_start;
-      double                session_cpu_start;
-
-      double
-      wall_seconds() const
-      {
-        return earlier_wall + seconds_since(session_start);
-      }
-
-      double
-      cpu_seconds() const
-      {
-        return earlier_cpu + thread_cpu_seconds() - session_cpu_start;
-      }
-    };
-  } // namespace
-
-  RunRecord
-  run_shear_cell(const ShearCellSetup &setup, const CellTask &task)
-  {
-    dem::ShearCellParameters p = setup.cell;
-    p.inertial_number          = task.inertial_number;
-    p.adhesion_index           = task.adhesion_index;
-    p.seed                     = task.seed;
-    dem::ShearCell cell(p);
-
-    // The recorder of `cohflow shear`: a campaign cell measures exactly as
-    // a single run does.
-    const std::size_t bins =
-      setup.profile_bins > 0 ?
-        setup.profile_bins :
-        std::max<std::size_t>(4, std::lround(setup.estimated_height));
-    const dem::MeasurementSettings settings =
-      ShearRecorder::settings_for(cell, setup.settings, bins);
-    ShearRecorder recorder(settings, p.record_interval);
-    CellProgress  progress(setup, task);
-    if (!progress.restore(cell, recorder))
-      {
-        cell.prepare();
-        progress.started_fresh();
-      }
-    recorder.start(cell);
-    while (cell.strain() < p.shear_strain)
-      {
-        cell.advance();
-        if (recorder.after_step(cell, cell.snapshot()))
-          {
-            progress.after_record(cell, recorder);
-            if (setup.on_record)
-              setup.on_record(task, cell.strain());
-          }
-      }
-    const ShearTimeSeries &series  = recorder.series();
-    const ShearSummary     summary = summarize(series, setup.rules);
-
-    RunRecord record;
-    record.wall_seconds   = progress.earlier_wall_seconds();
-    record.cpu_seconds    = progress.earlier_cpu_seconds();
-    record.status         = status_of(summary);
-    record.reason         = join(summary.warnings());
-    record.steady_records = summary.steady.n;
-    for (const auto &name : measured_quantities())
-      {
-        const auto &s       = summary[name];
-        record.values[name] = {s.mean, s.std, s.standard_error};
-      }
-    // The measured eta as fc/(<p> d), with the time-averaged p, as q/p is a
-    // ratio of time averages: the mean of the per-record eta = fc/(p_t d)
-    // is biased high by the record-to-record swings of p (Jensen; +100% in
-    // an 80-disk cell). Errors by the delta method.
-    const auto  &pressure = record.values.at("p");
-    const double eta =
-      p.adhesion_index * settings.normal_stress / pressure.mean;
-    record.values["adhesion_index"] = {eta,
-                                       eta * pressure.std / pressure.mean,
-                                       eta * pressure.standard_error /
-                                         pressure.mean};
-    progress.finished();
-    return record;
   }
 } // namespace cohflow::coupling

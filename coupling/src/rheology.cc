@@ -193,12 +193,6 @@ namespace cohflow::coupling
     return at_inertial_number(0, p).shear_stress;
   }
 
-  double
-  Rheology::effective_friction(double gammadot, double p) const
-  {
-    return at_shear_rate(gammadot, p).shear_stress / p;
-  }
-
   ViscosityState
   Rheology::viscosity(double gammadot, double p, double epsilon) const
   {

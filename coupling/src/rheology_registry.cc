@@ -188,10 +188,11 @@ namespace cohflow::coupling
       RheologyFactory factory;
     };
 
-    std::vector<Entry> &
+    /// The one table of laws: a new law is one entry here.
+    const std::vector<Entry> &
     table()
     {
-      static std::vector<Entry> entries = [] {
+      static const std::vector<Entry> entries = [] {
         std::vector<Entry> e;
         e.push_back({"mu(I)",
                      "cohesionless mu(I) (paper eq. 6)",
@@ -252,21 +253,6 @@ namespace cohflow::coupling
         return p;
     throw std::invalid_argument("unknown out-of-range policy '" + name +
                                 "' (error, clamp, closed form)");
-  }
-
-  void
-  register_rheology(const std::string &name,
-                    const std::string &description,
-                    RheologyFactory    factory)
-  {
-    auto &t  = table();
-    auto  it = std::find_if(t.begin(), t.end(), [&](const Entry &e) {
-      return e.name == name;
-    });
-    if (it != t.end())
-      *it = {name, description, std::move(factory)};
-    else
-      t.push_back({name, description, std::move(factory)});
   }
 
   std::unique_ptr<Rheology>

@@ -1,4 +1,5 @@
 #include <coupling/campaign.h>
+#include <coupling/campaign_cell.h>
 #include <coupling/figures.h>
 #include <coupling/fits.h>
 

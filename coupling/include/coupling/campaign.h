@@ -13,13 +13,9 @@
 // serial one.
 
 #include <coupling/rheology_table.h>
-#include <coupling/shear_run.h>
-#include <dem/measurements.h>
-#include <dem/shear_cell.h>
 
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -94,38 +90,4 @@ namespace cohflow::coupling
   run_campaign(RheologyTable         &table,
                const CellRunner      &runner,
                const CampaignOptions &options);
-
-  /// Everything a real DEM cell needs besides its task.
-  struct ShearCellSetup
-  {
-    dem::ShearCellParameters cell; ///< I, eta and seed are set per task
-    dem::MeasurementSettings settings;
-    std::size_t              profile_bins = 0; ///< 0: one per diameter
-    SummaryRules             rules;
-    /// Gap height estimated for the profile binning (when profile_bins = 0).
-    double estimated_height = 20;
-    /// Where a running cell keeps its checkpoint (empty: none). A cell
-    /// that finds one continues from it, bit-identical to an uninterrupted
-    /// run, so a campaign killed mid-cell loses at most one interval.
-    std::filesystem::path checkpoint_directory;
-    double                checkpoint_interval = 1; ///< strain; 0: none
-    /// Called after every record of a running cell, from its thread, with
-    /// the strain reached (progress lines); may be empty.
-    std::function<void(const CellTask &, double strain)> on_record;
-  };
-
-  /// The checkpoint file of @p key's cell (empty if @p setup keeps none).
-  std::filesystem::path
-  cell_checkpoint_file(const ShearCellSetup &setup, const CellKey &key);
-
-  /// Runs the contact-dynamics shear cell of @p task (from its checkpoint,
-  /// if setup keeps checkpoints and one is there): prepare, shear for
-  /// cell.shear_strain with a record every record_interval (stress averaged
-  /// over the interval's steps), summarize. Status: shear band if the mean
-  /// profile is banded; not converged if the steady state was not reached,
-  /// a blocked error did not converge or NLGS steps failed (the summary's
-  /// warnings are the reason); ok otherwise. The measured eta is
-  /// eta sigma_n / <p> with the time-averaged p (see the source).
-  RunRecord
-  run_shear_cell(const ShearCellSetup &setup, const CellTask &task);
 } // namespace cohflow::coupling

@@ -207,10 +207,6 @@ namespace cohflow::coupling
     double
     yield_stress(double p) const;
 
-    /// tau/p (the apparent friction mu_eff) at (gammadot, p).
-    double
-    effective_friction(double gammadot, double p) const;
-
     /// Regularized effective viscosity at (gammadot, p) with epsilon > 0.
     ViscosityState
     viscosity(double gammadot, double p, double epsilon) const;

@@ -54,12 +54,6 @@ namespace cohflow::coupling
     using std::invalid_argument::invalid_argument;
   };
 
-  /// Registers @p factory under @p name (replacing an existing entry).
-  void
-  register_rheology(const std::string &name,
-                    const std::string &description,
-                    RheologyFactory    factory);
-
   /// The law registered under @p name, built from @p parameters (validated
   /// first: std::invalid_argument for unphysical values).
   std::unique_ptr<Rheology>

@@ -35,7 +35,7 @@ for f in "$out.damaged"/cells/*.checkpoint; do truncate -s 200 "$f"; done
 "$cohflow" calibrate "$prm" --output "$out.damaged" --resume --quiet --jobs 1 \
   >/dev/null 2>&1
 info=$("$cohflow" table info "$out.damaged/table.h5" 2>&1)
-grep -q "failed: cannot resume the cell from '.*\.checkpoint'" <<<"$info" ||
+grep -q "failed: cannot resume from '.*\.checkpoint'" <<<"$info" ||
   fail "a damaged checkpoint was not refused:"$'\n'"$info"
 
 log=$("$cohflow" calibrate "$prm" --output "$out" --resume --jobs 1 2>&1) ||
