@@ -1,4 +1,6 @@
-// `cohflow table info T.h5`, `cohflow table export T.h5 --csv OUT`,
+// `cohflow table info T.h5`, `cohflow table export T.h5 --csv OUT
+// [--law NAME]` (NAME: a registered rheology, evaluated at each point's
+// measured I and eta in an extra column),
 // `cohflow table plot T.h5 [--output DIR]`: read a rheology table written
 // by `cohflow calibrate`. No parameter file. A missing, foreign or damaged
 // table is refused with exit code 2 and one clear message.
@@ -12,14 +14,18 @@
 #include <coupling/figures.h>
 #include <coupling/fits.h>
 #include <coupling/output_directory.h>
+#include <coupling/rheology_registry.h>
 #include <coupling/rheology_table.h>
 #include <coupling/rheology_tabulated.h>
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <sstream>
 
 namespace cohflow::apps
 {
@@ -31,6 +37,7 @@ namespace cohflow::apps
     {
       std::filesystem::path table;
       std::filesystem::path csv;
+      std::string           law; // export: evaluate this rheology too
       std::filesystem::path output;
       bool                  force = false;
       // closed-form: the grid and the stated relative standard error
@@ -79,13 +86,74 @@ namespace cohflow::apps
                                     "' exists; use --force to overwrite it");
     }
 
+    /// q/p of the registered law @p name at each point's measured (I, eta),
+    /// in the order of table_csv()'s rows ("nan" where either is unknown).
+    /// The law's "Table file" is the table itself, so "DEM table" and "DEM
+    /// table fit" read it.
+    std::vector<std::string>
+    law_column(const std::string             &name,
+               const std::filesystem::path   &file,
+               const coupling::RheologyTable &t)
+    {
+      // q/p of these laws depends on (I, eta) only: unit grains, and
+      // eta = fc/(p d) set by p = 1/eta (fc = 0 and p = 1 at eta = 0), as in
+      // coupling::closed_form_table().
+      coupling::RheologyParameters        prm{{1, 1, 1}, {}, {file}};
+      std::unique_ptr<coupling::Rheology> cohesive, dry;
+      try
+        {
+          cohesive                  = coupling::create_rheology(name, prm);
+          prm.grains.adhesion_force = 0;
+          dry                       = coupling::create_rheology(name, prm);
+        }
+      catch (const std::invalid_argument &e) // UnknownRheology included
+        {
+          throw coupling::OutputError("--law: " + std::string(e.what()));
+        }
+      std::vector<std::string> column;
+      for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
+        for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+          {
+            const auto  &fields = t.point(i, j).fields;
+            const double I      = fields.at("inertial_number").mean;
+            const double eta    = fields.at("adhesion_index").mean;
+            if (!(std::isfinite(I) && I >= 0 && std::isfinite(eta) && eta >= 0))
+              {
+                column.emplace_back("nan");
+                continue;
+              }
+            const double p = eta > 0 ? 1 / eta : 1;
+            const auto s = (eta > 0 ? cohesive : dry)->at_inertial_number(I, p);
+            char       text[32];
+            std::snprintf(text, sizeof text, "%.10g", s.shear_stress / p);
+            column.emplace_back(text);
+          }
+      return column;
+    }
+
     int
     export_csv(const TableOptions &o, const coupling::RheologyTable &t)
     {
       if (o.csv.empty())
         throw coupling::OutputError("export needs --csv FILE");
       refuse_existing(o.csv, o.force);
-      coupling::write_text_atomically(o.csv, coupling::table_csv(t));
+      std::string csv = coupling::table_csv(t);
+      if (!o.law.empty())
+        {
+          const auto         column = law_column(o.law, o.table, t);
+          std::istringstream in(csv);
+          std::ostringstream out;
+          std::string        line;
+          std::getline(in, line);
+          out << line << ",law_q_over_p\n";
+          for (const auto &value : column)
+            {
+              std::getline(in, line);
+              out << line << "," << value << "\n";
+            }
+          csv = out.str();
+        }
+      coupling::write_text_atomically(o.csv, csv);
       return 0;
     }
 
@@ -180,6 +248,12 @@ namespace cohflow::apps
     auto *exp = table->add_subcommand("export", "write the table as CSV");
     exp->add_option("table", o.table, "rheology table (.h5)");
     exp->add_option("--csv", o.csv, "CSV file to write");
+    exp->add_option("--law",
+                    o.law,
+                    "add a column law_q_over_p: q/p of this registered "
+                    "rheology (e.g. 'cohesive mu(I)', the paper's closed "
+                    "form; 'DEM table fit', the table's own fits) at each "
+                    "point's measured I and eta");
     exp->add_flag("--force", o.force, "overwrite an existing CSV file");
     exp->callback([&exit_code] {
       exit_code = with_table(o, [](const coupling::RheologyTable &t) {
