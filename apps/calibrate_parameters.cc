@@ -223,4 +223,55 @@ namespace cohflow::apps
       s.cell.time_step = campaign.time_steps[i_index];
     return s;
   }
+
+  namespace
+  {
+    /// Sets "Section/Name" in @p prm.
+    void
+    set_entry(dealii::ParameterHandler &prm,
+              const std::string        &key,
+              const std::string        &value)
+    {
+      std::vector<std::string> path;
+      std::stringstream        in(key);
+      for (std::string part; std::getline(in, part, '/');)
+        path.push_back(part);
+      const std::string entry = path.back();
+      path.pop_back();
+      for (const auto &s : path)
+        prm.enter_subsection(s);
+      prm.set(entry, value);
+      for (std::size_t k = 0; k < path.size(); ++k)
+        prm.leave_subsection();
+    }
+  } // namespace
+
+  std::optional<coupling::GrainMaterial>
+  table_material(const coupling::RheologyTable &table)
+  {
+    const auto &p = table.provenance;
+    if (p.material)
+      return p.material;
+    if (p.campaign_parameters.empty())
+      return std::nullopt;
+    dealii::ParameterHandler prm;
+    CalibrateParameters::declare_parameters(prm);
+    for (const auto &[key, value] : values_before_they_existed())
+      set_entry(prm, key, value);
+    try
+      {
+        // Entries the code no longer has are skipped: they are not
+        // material.
+        prm.parse_input_from_string(p.campaign_parameters, "", true);
+        CalibrateParameters parameters;
+        parameters.parse_parameters(prm);
+        return coupling::material_of(parameters.shear.cell);
+      }
+    catch (const std::exception &)
+      {
+        // Not a campaign's parameter file (e.g. the closed-form table's
+        // description): the material is not known.
+        return std::nullopt;
+      }
+  }
 } // namespace cohflow::apps

@@ -10,7 +10,11 @@
 
 #include <coupling/campaign_cell.h>
 #include <coupling/fits.h>
+#include <coupling/material.h>
+#include <coupling/rheology_table.h>
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "shear_parameters.h"
@@ -57,4 +61,12 @@ namespace cohflow::apps
     coupling::ShearCellSetup
     cell_setup(std::size_t i_index) const;
   };
+
+  /// The material of the cells of @p table: recorded in it, or, for a table
+  /// written before it was recorded, what its campaign parameters say (a
+  /// parameter the text predates at its value before it existed); empty
+  /// for a table whose campaign parameters are not a calibrate parameter
+  /// file (not measured by DEM: the closed-form table).
+  std::optional<coupling::GrainMaterial>
+  table_material(const coupling::RheologyTable &table);
 } // namespace cohflow::apps

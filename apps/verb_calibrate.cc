@@ -190,6 +190,17 @@ namespace cohflow::apps
                   return "cannot resume: the grid of '" +
                          table_file().string() +
                          "' differs from the parameter file's";
+                const auto material =
+                  coupling::material_of(parameters.shear.cell);
+                if (const auto recorded = table_material(table))
+                  coupling::require_same_material(*recorded,
+                                                  "table",
+                                                  material,
+                                                  "parameter file",
+                                                  "resume the campaign in '" +
+                                                    table_file().string() +
+                                                    "'");
+                table.provenance.material = material;
                 log() << "calibrate: resuming " << table_file().string()
                       << " with " << table.runs().size() << " of "
                       << table.n_cells() << " cells done" << std::endl;
@@ -208,6 +219,7 @@ namespace cohflow::apps
             p.git_revision        = coupling::git_revision();
             p.created             = coupling::utc_now();
             p.base_seed           = parameters.shear.cell.seed;
+            p.material = coupling::material_of(parameters.shear.cell);
             coupling::write_table(table_file(), table);
             std::filesystem::create_directories(checkpoint_directory());
           }

@@ -256,7 +256,8 @@ namespace cohflow::apps
             p.solver.emplace_back("steps_with_sweeps_from_" +
                                     std::to_string(1u << k),
                                   double(s.sweeps_histogram[k]));
-        p.effects = cell().active_effects();
+        p.effects  = cell().active_effects();
+        p.material = coupling::material_of(parameters.cell);
         return p;
       }
 

@@ -27,6 +27,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "calibrate_parameters.h"
+
 namespace cohflow::apps
 {
   namespace
@@ -184,6 +186,7 @@ namespace cohflow::apps
       if (o.output.empty())
         throw coupling::OutputError("fit needs --output FILE.h5");
       refuse_existing(o.output, o.force);
+      t.provenance.material = table_material(t); // recorded from now on
       coupling::calibrate(t, o.fit);
       coupling::write_table(o.output, t);
       std::cout << coupling::table_info(t);
@@ -241,6 +244,10 @@ namespace cohflow::apps
     info->callback([&exit_code] {
       exit_code = with_table(o, [](const coupling::RheologyTable &t) {
         std::cout << coupling::table_info(t);
+        if (!t.provenance.material)
+          if (const auto m = table_material(t))
+            std::cout << "  material (from its campaign parameters): "
+                      << coupling::describe(*m) << "\n";
         return 0;
       });
     });

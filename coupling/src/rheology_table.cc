@@ -431,6 +431,8 @@ namespace cohflow::coupling
       root.set_attribute("modified", utc_now());
       root.set_attribute("base_seed", static_cast<long long>(p.base_seed));
       root.set_attribute("n_replicas", static_cast<long long>(t.n_replicas()));
+      if (p.material)
+        write_material(root.create_group("material"), *p.material);
     }
 
     RheologyTable
@@ -447,6 +449,8 @@ namespace cohflow::coupling
       p.created             = file.string_attribute("created");
       p.modified            = file.string_attribute("modified");
       p.base_seed           = std::uint64_t(file.int_attribute("base_seed"));
+      if (file.has("material"))
+        p.material = read_material(file.open_group("material"));
 
       const auto runs = file.open_group("runs");
       std::vector<std::pair<long long, RunRecord>> ordered;
@@ -579,7 +583,12 @@ namespace cohflow::coupling
         << " s\n"
         << "  code " << p.code_version << " (git " << p.git_revision
         << "), base seed " << p.base_seed << "\n  created " << p.created
-        << (p.modified.empty() ? "" : ", last written " + p.modified) << "\n";
+        << (p.modified.empty() ? "" : ", last written " + p.modified) << "\n"
+        << "  material: "
+        << (p.material ? describe(*p.material) :
+                         "not recorded in the table (see its campaign "
+                         "parameters)")
+        << "\n";
     for (const auto &f : t.fits())
       {
         out << "  fit " << f.name << ": " << (f.ok ? "" : "FAILED ")

@@ -121,6 +121,16 @@ namespace cohflow::coupling
     }
 
     std::string
+    material_object(const GrainMaterial &m)
+    {
+      return "{\n    \"size_ratio\": " + number(m.size_ratio) +
+             ",\n    \"size_distribution\": " + quoted(m.size_distribution) +
+             ",\n    \"friction\": " + number(m.friction) +
+             ",\n    \"adhesion_rule\": " + quoted(m.adhesion_rule) +
+             ",\n    \"break_distance\": " + number(m.break_distance) + "\n  }";
+    }
+
+    std::string
     object(const NamedValues &values, const std::string &indent)
     {
       std::string out = "{";
@@ -148,6 +158,7 @@ namespace cohflow::coupling
       file.set_attribute("effects", joined(provenance.effects));
       file.set_attribute("created", utc_now());
       write_values(file.create_group("nominal"), provenance.nominal);
+      write_material(file.create_group("material"), provenance.material);
       write_values(file.create_group("solver"), provenance.solver);
       write_time_series(file, series);
       write_summary(file, summary);
@@ -185,6 +196,7 @@ namespace cohflow::coupling
     out << "{\n  \"format\": \"cohflow shear summary\",\n"
         << "  \"format_version\": 1,\n"
         << "  \"nominal\": " << object(provenance.nominal, "  ") << ",\n"
+        << "  \"material\": " << material_object(provenance.material) << ",\n"
         << "  \"solver\": " << object(provenance.solver, "  ") << ",\n"
         << "  \"steady\": {\n"
         << "    \"first_record\": " << s.steady.first << ",\n"

@@ -70,3 +70,27 @@ TEST(CalibrateParameters, WithoutPerInertialNumberEntriesTheRunValuesApply)
       EXPECT_EQ(p.cell_setup(i).cell.time_step, 0.003);
     }
 }
+
+TEST(CalibrateParameters, TheShippedTablesSayTheirMaterial)
+{
+  // Written before tables recorded it: the material comes from the campaign
+  // parameters, a parameter they predate at its value before it existed
+  // (paper_np1000 ran before `Adhesion rule` existed, under gap tolerance).
+  const std::string data = std::string(COHFLOW_SOURCE_DIR) + "/data/rheology/";
+  const auto        history =
+    table_material(cohflow::coupling::read_table(data + "paper_np1000_history/"
+                                                        "table.h5"));
+  ASSERT_TRUE(history.has_value());
+  EXPECT_EQ(history->adhesion_rule, "contact history");
+  EXPECT_EQ(history->break_distance, 1e-4);
+  EXPECT_EQ(history->size_ratio, 10);
+  EXPECT_EQ(history->friction, 0.4);
+  const auto first = table_material(
+    cohflow::coupling::read_table(data + "paper_np1000/table.h5"));
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->adhesion_rule, "gap tolerance");
+  // Not measured by DEM: no material.
+  EXPECT_FALSE(
+    table_material(cohflow::coupling::read_table(data + "closed_form_paper.h5"))
+      .has_value());
+}

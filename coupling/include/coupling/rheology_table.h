@@ -9,6 +9,7 @@
 // atomically.
 
 #include <coupling/hdf5.h>
+#include <coupling/material.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -141,6 +142,10 @@ namespace cohflow::coupling
     std::string   created; ///< ISO 8601 UTC
     std::string   modified;
     std::uint64_t base_seed = 0;
+    /// The grains and adhesion law of every cell (group /material); absent
+    /// in tables written before it was recorded (their campaign parameters
+    /// still say it) and in tables not measured by DEM.
+    std::optional<GrainMaterial> material;
   };
 
   /// Aggregate of a grid point over its replicas that have values.

@@ -21,6 +21,7 @@
 //                     error_converged, n
 //   /summary/profile  datasets y, vx, weight (time-averaged profile)
 
+#include <coupling/material.h>
 #include <coupling/shear_run.h>
 
 #include <filesystem>
@@ -36,6 +37,7 @@ namespace cohflow::coupling
     NamedValues              nominal;    ///< e.g. I, eta, Np, wall speed
     NamedValues              solver;     ///< NLGS summary values
     std::vector<std::string> effects;    ///< the engine's active effects
+    GrainMaterial            material;   ///< grains and adhesion law
   };
 
   inline constexpr const char *shear_run_format         = "cohflow shear run";
