@@ -1,8 +1,8 @@
 #include "flow_parameters.h"
 
+#include <continuum/flow_scene.h>
 #include <coupling/rheology_tabulated.h>
 
-#include <cmath>
 #include <sstream>
 
 #include "parameter_file.h"
@@ -14,9 +14,6 @@ namespace cohflow::apps
 
   namespace
   {
-    constexpr double pi = 3.14159265358979323846;
-
-
     std::string
     str(double x)
     {
@@ -31,14 +28,13 @@ namespace cohflow::apps
   {
     const continuum::FlowGeometry d;
     prm.enter_subsection("Scene");
+    std::string doc = "The flow, by registered name:";
+    for (const auto &name : continuum::scene_names())
+      doc += " '" + name + "': " + continuum::scene_description(name) + ";";
     prm.declare_entry("Scene",
-                      "inclined plane",
-                      Patterns::Selection(
-                        "inclined plane|vertical chute|inclined channel"),
-                      "inclined plane: uniform layer on a rough base (1D depth "
-                      "profile); vertical chute: flow between rough walls at "
-                      "x = +-W under a confining pressure; inclined channel: "
-                      "cross-section with side walls at y = +-W.");
+                      d.scene,
+                      Patterns::Selection(continuum::scene_name_list()),
+                      doc);
     prm.declare_entry("Depth",
                       str(d.depth),
                       positive,
@@ -69,7 +65,7 @@ namespace cohflow::apps
   SceneParameters::parse_parameters(ParameterHandler &prm)
   {
     prm.enter_subsection("Scene");
-    geometry.scene              = continuum::scene_from_name(prm.get("Scene"));
+    geometry.scene              = prm.get("Scene");
     geometry.depth              = prm.get_double("Depth");
     geometry.angle              = prm.get_double("Angle");
     geometry.half_width         = prm.get_double("Half width");
@@ -335,61 +331,44 @@ namespace cohflow::apps
     discretization.parse_parameters(prm);
     nonlinear.parse_parameters(prm);
 
-    // A table is read now, so that a missing or foreign one is refused
-    // before any work; its fitted mu(I), if any, sets the flowing range.
-    coupling::RheologyCoefficients c            = rheology.coefficients;
-    bool                           check_angles = true;
-    if (rheology.model == "DEM table")
-      try
-        {
-          const auto law =
-            coupling::create_rheology(rheology.model, rheology_parameters());
-          const auto &t =
-            dynamic_cast<const coupling::TabulatedRheology &>(*law);
-          check_angles = t.has_fitted_law();
-          c            = t.coefficients();
-        }
-      catch (const coupling::TableError &e)
-        {
-          throw ParameterError({"Rheology"}, "Table file", e.what());
-        }
-    if (rheology.model == "DEM table fit")
-      try
-        {
-          c = coupling::create_rheology(rheology.model, rheology_parameters())
-                ->coefficients(); // the table's fitted ones
-        }
-      catch (const coupling::TableError &e)
-        {
-          throw ParameterError({"Rheology"}, "Table file", e.what());
-        }
+    law = build_law();
+    refuse_what_cannot_flow();
+  }
 
-    // A steady flow is asked for: refuse what cannot have one.
-    const auto &g = scene.geometry;
-    if (g.scene == continuum::Scene::vertical_chute)
+  // The law's values are checked first: the scene's check needs the law.
+  std::shared_ptr<const coupling::Rheology>
+  FlowParameters::build_law() const
+  {
+    try
       {
-        const double mW = g.packing_fraction * grains.grains.density *
-                          g.gravity * g.half_width / g.confining_pressure;
-        if (check_angles && mW >= c.mu2)
-          throw ParameterError({"Scene"},
-                               "Confining pressure",
-                               "rho_b g W / P = " + str(mW) +
-                                 " >= mu2 = " + str(c.mu2) +
-                                 ": the walls cannot hold the weight, no "
-                                 "steady flow");
+        coupling::validate(grains.grains, rheology.coefficients);
       }
-    else if (check_angles)
+    catch (const std::invalid_argument &e)
       {
-        const double t = std::tan(g.angle * pi / 180);
-        if (t <= c.mu1 || t >= c.mu2)
-          throw ParameterError({"Scene"},
-                               "Angle",
-                               "tan(theta) = " + str(t) +
-                                 " is outside the flowing range (mu1, mu2) "
-                                 "= (" +
-                                 str(c.mu1) + ", " + str(c.mu2) +
-                                 "): no steady flow at this angle");
+        throw ParameterError({"Rheology"}, "Model", e.what());
       }
+    try
+      {
+        return coupling::create_rheology(rheology.model, rheology_parameters());
+      }
+    catch (const coupling::TableError &e)
+      {
+        throw ParameterError({"Rheology"}, "Table file", e.what());
+      }
+  }
+
+  // A steady flow is asked for: refuse what cannot have one, with the mu(I)
+  // part of the law (a table's fitted one; none for a table without fits).
+  void
+  FlowParameters::refuse_what_cannot_flow() const
+  {
+    if (const auto *t =
+          dynamic_cast<const coupling::TabulatedRheology *>(law.get());
+        t && !t->has_fitted_law())
+      return;
+    const auto flow = continuum::create_scene(scene.geometry, grains.grains);
+    if (const auto refusal = flow->refuse_steady_flow(law->coefficients()))
+      throw ParameterError({"Scene"}, refusal->parameter, refusal->message);
   }
 
   continuum::FlowProblem

@@ -6,9 +6,10 @@
 
 #include <deal.II/base/parameter_handler.h>
 
-#include <continuum/shear_flow.h>
+#include <continuum/flow_problem.h>
 #include <coupling/rheology_registry.h>
 
+#include <memory>
 #include <string>
 
 namespace cohflow::apps
@@ -66,8 +67,10 @@ namespace cohflow::apps
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
-  /// Everything `cohflow flow` reads, with the cross-subsection physics
-  /// checks (flowing range of the angle, chute width) done at parse time.
+  /// Everything `cohflow flow` reads, with the law built from it (once: a
+  /// table is read here, so that a missing or foreign one is refused before
+  /// any work) and the scene's steady-flow check (flowing range of the
+  /// angle, chute width) done at parse time.
   struct FlowParameters
   {
     SceneParameters           scene;
@@ -87,5 +90,14 @@ namespace cohflow::apps
     problem() const;
     coupling::RheologyParameters
     rheology_parameters() const;
+
+    /// The law of subsection Rheology, built by parse_parameters().
+    std::shared_ptr<const coupling::Rheology> law;
+
+  private:
+    std::shared_ptr<const coupling::Rheology>
+    build_law() const;
+    void
+    refuse_what_cannot_flow() const;
   };
 } // namespace cohflow::apps

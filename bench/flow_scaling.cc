@@ -29,7 +29,7 @@
 
 #include <deal.II/base/mpi.h>
 
-#include <continuum/shear_flow.h>
+#include <continuum/flow_solver.h>
 #include <coupling/rheology_registry.h>
 
 #include <sys/resource.h>
@@ -79,7 +79,7 @@ namespace
       }
     else if (name == "channel" || name == "channel_cohesive")
       {
-        g.scene      = continuum::Scene::inclined_channel;
+        g.scene      = "inclined channel";
         g.depth      = 0.04;
         g.half_width = 0.04;
         g.angle      = 27;
@@ -157,7 +157,7 @@ main(int argc, char **argv)
                                             "'");
             }
           const auto law = coupling::create_rheology(c.model, c.rheology);
-          continuum::ShearFlow      flow(c.problem, *law);
+          continuum::FlowSolver     flow(c.problem, *law);
           continuum::OutputSettings output;
           output.quiet       = true;
           output.write_files = false;

@@ -3,7 +3,7 @@
 // Small, fast flow problems shared by the continuum tests: every run is a
 // strip of a few hundred cells, quiet, and writes no files.
 
-#include <continuum/shear_flow.h>
+#include <continuum/flow_solver.h>
 #include <coupling/rheology_registry.h>
 
 #include <cmath>
@@ -48,7 +48,7 @@ namespace cohflow::testing
     run() const
     {
       const auto                l = law();
-      continuum::ShearFlow      solver(problem, *l);
+      continuum::FlowSolver     solver(problem, *l);
       continuum::OutputSettings output;
       output.quiet       = true;
       output.write_files = false;
@@ -78,7 +78,7 @@ namespace cohflow::testing
   chute_case()
   {
     FlowCase c;
-    c.problem.geometry.scene              = continuum::Scene::vertical_chute;
+    c.problem.geometry.scene              = "vertical chute";
     c.problem.geometry.half_width         = 0.02;
     c.problem.geometry.confining_pressure = 500;
     return c;

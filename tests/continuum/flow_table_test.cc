@@ -27,7 +27,7 @@ TEST(FlowTable, TableOfTheClosedFormGivesTheClosedFormProfile)
     coupling::closed_form_table({}, I, eta, 0.01),
     coupling::OutOfRangePolicy::closed_form,
     "closed-form test table");
-  continuum::ShearFlow      solver(c.problem, law);
+  continuum::FlowSolver     solver(c.problem, law);
   continuum::OutputSettings output;
   output.quiet       = true;
   output.write_files = false;

@@ -1,0 +1,114 @@
+#pragma once
+
+// What a continuum flow run reports: the profile, the summary quantities,
+// the reference comparison, the solver's counts and timings. Plain C++.
+
+#include <coupling/rheology.h>
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace cohflow::continuum
+{
+  /// One sample of the profile along the line x = 0 (the strip's edge, the
+  /// channel's centre line).
+  struct ProfilePoint
+  {
+    double s            = 0; ///< z (plane, channel) or x (chute) [m]
+    double u            = 0; ///< [m/s]
+    double u_reference  = 0; ///< reference profile, 0 when there is none
+    double pressure     = 0;
+    double I            = 0;
+    double viscosity    = 0; ///< eta_eff [Pa s]
+    double shear_rate   = 0;
+    double stress       = 0; ///< eta_eff |grad u|
+    double yield_stress = 0;
+  };
+
+  struct NonlinearStep
+  {
+    std::string  kind; ///< "picard" or "newton"
+    double       epsilon           = 0;
+    double       residual          = 0; ///< ||R|| / ||F|| after the step
+    double       step_length       = 1;
+    unsigned int linear_iterations = 0;
+    unsigned int safeguarded       = 0; ///< points where the tangent was cut
+  };
+
+  struct FlowSummary
+  {
+    std::string  scene; ///< its registered name
+    std::string  rheology;
+    unsigned int n_ranks = 1;
+    std::size_t  n_cells = 0, n_dofs = 0;
+    bool         converged = false;
+    bool         flowing   = false;
+    /// Sentences for the user: "" when nothing is unusual.
+    std::string diagnosis;
+    double      epsilon = 0;
+
+    double flux             = 0; ///< m^2/s per unit width; m^3/s (channel)
+    double surface_velocity = 0; ///< largest u on the profile
+    /// Unsheared thickness from the surface (plane, channel) or plug
+    /// half-width (chute), from stress < yield stress on the profile.
+    double plug_thickness = 0;
+
+    std::string reference; ///< name of the reference profile, "" if none
+    double      reference_l2_error         = -1; ///< ||u - u_ref|| / ||u_ref||
+    double      reference_surface_velocity = 0;
+    double      reference_plug_thickness   = 0;
+    double      reference_flux             = 0;
+
+    unsigned int picard_iterations = 0, newton_iterations = 0;
+    unsigned int newton_iterations_last_stage = 0;
+    unsigned int linear_solves = 0, linear_iterations = 0;
+    double       final_residual = 0;
+    /// Round-off floor of |R|/|F| (roundoff_floor() in
+    /// nonlinear_solver.cc) of the last solve, at its final state (0 if
+    /// that state's matrix was not assembled). Checked from |R|/|F| < 100
+    /// tolerance on: a solve whose residual falls below it is converged.
+    double       roundoff_floor    = 0;
+    unsigned int ic_clamped_points = 0;
+
+    unsigned int continuation_stages = 0; ///< epsilon stages, all meshes
+    unsigned int amg_setups          = 0;
+    /// Inexact-Newton CG solves stopped at their budget (residual halved).
+    unsigned int truncated_linear_solves = 0;
+    /// Damped steps (lambda < 1) whose length the potential's slope chose,
+    /// and line searches that fell back to ||R|| because the path reached a
+    /// decreasing part of the flow curve (no convexity there).
+    unsigned int energy_steps     = 0;
+    unsigned int energy_fallbacks = 0;
+
+    double nonlinear_solve_time = 0; ///< [s], all stages
+    double linear_solve_time    = 0; ///< [s], sum over linear solves
+    /// Nonlinear solve on the final mesh only [s].
+    double final_nonlinear_solve_time = 0;
+    /// One linear solve of the final size: assemble the tangent at the
+    /// solution, build the AMG, CG to `linear_tolerance` from zero [s].
+    double one_linear_solve_time = 0;
+    /// The same two in process CPU time (a shared machine's honest cost).
+    double       final_nonlinear_solve_cpu_time = 0;
+    double       one_linear_solve_cpu_time      = 0;
+    unsigned int one_linear_solve_iterations    = 0;
+    double       wall_time                      = 0;
+
+    /// Where the solver's rheology queries fell, summed over the ranks
+    /// (tracked only by a law with a bounded domain: a table).
+    coupling::QueryCoverage coverage;
+
+    std::vector<ProfilePoint>  profile;
+    std::vector<NonlinearStep> history;
+    /// (n_dofs, reference_l2_error) per adaptive cycle.
+    std::vector<std::pair<std::size_t, double>> cycles;
+
+    /// The summary as JSON (without the profile, history and coverage).
+    std::string
+    to_json() const;
+    /// A few readable lines, the coverage's last when it is tracked.
+    std::string
+    to_text() const;
+  };
+} // namespace cohflow::continuum

@@ -1,0 +1,177 @@
+// The scene registry and what scenes share: plain C++, no deal.II.
+#include <continuum/flow_scene.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cohflow::continuum
+{
+  // The built-in scenes (continuum/src/scenes/).
+  std::unique_ptr<FlowScene>
+  make_inclined_plane(const FlowGeometry &, const coupling::GrainProperties &);
+  std::unique_ptr<FlowScene>
+  make_vertical_chute(const FlowGeometry &, const coupling::GrainProperties &);
+  std::unique_ptr<FlowScene>
+  make_inclined_channel(const FlowGeometry &,
+                        const coupling::GrainProperties &);
+
+  namespace
+  {
+    using SceneFactory =
+      std::unique_ptr<FlowScene> (*)(const FlowGeometry &,
+                                     const coupling::GrainProperties &);
+
+    struct Entry
+    {
+      std::string  name;
+      std::string  description;
+      SceneFactory factory;
+    };
+
+    const std::vector<Entry> &
+    table()
+    {
+      static const std::vector<Entry> entries = {
+        {"inclined plane",
+         "uniform layer of depth h on a rough base at angle theta (1D depth "
+         "profile), free surface on top",
+         make_inclined_plane},
+        {"vertical chute",
+         "flow between rough walls at x = +-W under a confining pressure P",
+         make_vertical_chute},
+        {"inclined channel",
+         "cross-section of an inclined channel with rough side walls at y = "
+         "+-W and base, free surface on top (adaptive refinement)",
+         make_inclined_channel}};
+      return entries;
+    }
+  } // namespace
+
+  FlowDomain
+  strip_domain(const Discretization &discretization,
+               const double          s_min,
+               const double          s_max)
+  {
+    FlowDomain         d;
+    const unsigned int n       = discretization.coarse_cells;
+    const unsigned int columns = discretization.periodic_strip ? 2 : 1;
+    const double       L       = s_max - s_min;
+    d.x_min                    = 0;
+    d.x_max                    = columns * L / n;
+    d.s_min                    = s_min;
+    d.s_max                    = s_max;
+    d.cells_x                  = columns;
+    d.cells_s                  = n;
+    d.periodic_x               = discretization.periodic_strip;
+    d.flux_per_unit_width      = true;
+    return d;
+  }
+
+  FlowScene::FlowScene(const FlowGeometry              &geometry,
+                       const coupling::GrainProperties &grains)
+    : geometry(geometry)
+    , bulk_density(geometry.packing_fraction * grains.density)
+  {}
+
+  std::optional<coupling::ShearLayer>
+  FlowScene::equilibrium() const
+  {
+    return std::nullopt;
+  }
+
+  SceneReference
+  FlowScene::reference(const coupling::Rheology &law,
+                       const double              pressure_floor) const
+  {
+    SceneReference reference;
+    if (!equilibrium())
+      return reference;
+    reference.profile  = semi_analytic_profile(law, pressure_floor);
+    reference.name     = "semi-analytic (root bracketing + quadrature)";
+    reference.velocity = [profile = reference.profile](double s) {
+      return profile.velocity(s);
+    };
+    return reference;
+  }
+
+  // 8000 intervals: the profile's own error (~1e-6) stays far below the
+  // finite-element errors it measures.
+  coupling::ReferenceProfile
+  FlowScene::semi_analytic_profile(const coupling::Rheology &law,
+                                   const double pressure_floor) const
+  {
+    return coupling::semi_analytic_profile(law,
+                                           *equilibrium(),
+                                           8000,
+                                           pressure_floor);
+  }
+
+  Plug
+  plug_from_stress_free_end(const std::vector<const ProfilePoint *> &walk,
+                            const double                             s_end,
+                            const double full_thickness)
+  {
+    Plug plug;
+    bool all_unyielded = walk.size() > 1;
+    for (std::size_t i = 1; i < walk.size(); ++i)
+      {
+        const double g = walk[i]->stress - walk[i]->yield_stress;
+        if (g >= 0)
+          {
+            all_unyielded = false;
+            if (i > 1)
+              {
+                const double g0 =
+                  walk[i - 1]->stress - walk[i - 1]->yield_stress;
+                const double t = g0 / (g0 - g);
+                const double s =
+                  walk[i - 1]->s + t * (walk[i]->s - walk[i - 1]->s);
+                plug.thickness = std::abs(s - s_end);
+              }
+            break;
+          }
+      }
+    if (all_unyielded)
+      plug.thickness = full_thickness;
+    plug.flowing = !all_unyielded;
+    return plug;
+  }
+
+  std::unique_ptr<FlowScene>
+  create_scene(const FlowGeometry              &geometry,
+               const coupling::GrainProperties &grains)
+  {
+    for (const auto &e : table())
+      if (e.name == geometry.scene)
+        return e.factory(geometry, grains);
+    throw UnknownScene("unknown scene '" + geometry.scene +
+                       "'; registered: " + scene_name_list(", "));
+  }
+
+  std::vector<std::string>
+  scene_names()
+  {
+    std::vector<std::string> names;
+    for (const auto &e : table())
+      names.push_back(e.name);
+    return names;
+  }
+
+  std::string
+  scene_description(const std::string &name)
+  {
+    for (const auto &e : table())
+      if (e.name == name)
+        return e.description;
+    return "";
+  }
+
+  std::string
+  scene_name_list(const std::string &separator)
+  {
+    std::string out;
+    for (const auto &e : table())
+      out += (out.empty() ? "" : separator) + e.name;
+    return out;
+  }
+} // namespace cohflow::continuum

@@ -1,0 +1,918 @@
+// The deal.II solver behind continuum/flow_solver.h: the tutorial steps
+// (step-15/step-57): run() -> make_grid, setup_system, the nonlinear solve
+// {assemble_system, solve} (nonlinear_solver.cc), process_solution,
+// output_results, refine_mesh. What is particular to a scene comes from
+// its FlowScene (flow_scene.h).
+#include <deal.II/base/function.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/utilities.h>
+#include <deal.II/distributed/grid_refinement.h>
+#include <deal.II/distributed/solution_transfer.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
+#include <deal.II/numerics/data_postprocessor.h>
+#include <deal.II/numerics/error_estimator.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <coupling/output_directory.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "flow_files.h"
+#include "flow_solver_implementation.h"
+
+namespace cohflow::continuum
+{
+  using namespace dealii;
+
+  namespace
+  {
+    class ReferenceVelocity : public Function<dim>
+    {
+    public:
+      explicit ReferenceVelocity(std::function<double(double)> f)
+        : velocity(std::move(f))
+      {}
+      double
+      value(const Point<dim> &x, const unsigned int) const override
+      {
+        return velocity(x[1]);
+      }
+
+    private:
+      std::function<double(double)> velocity;
+    };
+
+    // Derived fields for ParaView: shear rate, p, I, eta_eff, stress.
+    class FlowPostprocessor : public DataPostprocessor<dim>
+    {
+    public:
+      FlowPostprocessor(const coupling::Rheology                 &law,
+                        std::function<double(const Point<dim> &)> pressure,
+                        double                                    epsilon)
+        : law(law)
+        , pressure(std::move(pressure))
+        , epsilon(epsilon)
+      {}
+
+      void
+      evaluate_scalar_field(const DataPostprocessorInputs::Scalar<dim> &in,
+                            std::vector<Vector<double>> &out) const override
+      {
+        for (unsigned int q = 0; q < in.solution_gradients.size(); ++q)
+          {
+            const double gd = in.solution_gradients[q].norm();
+            const double p  = pressure(in.evaluation_points[q]);
+            const auto   v  = law.viscosity(gd, p, epsilon);
+            out[q](0)       = gd;
+            out[q](1)       = p;
+            out[q](2)       = law.inertial_number(gd, p);
+            out[q](3)       = v.viscosity;
+            out[q](4)       = v.viscosity * gd;
+          }
+      }
+
+      std::vector<std::string>
+      get_names() const override
+      {
+        return {"shear_rate",
+                "pressure",
+                "inertial_number",
+                "viscosity",
+                "shear_stress"};
+      }
+
+      UpdateFlags
+      get_needed_update_flags() const override
+      {
+        return update_gradients | update_quadrature_points;
+      }
+
+    private:
+      const coupling::Rheology                       &law;
+      const std::function<double(const Point<dim> &)> pressure;
+      const double                                    epsilon;
+    };
+
+    // The coverage of every rank: counts add up, ranges widen.
+    coupling::QueryCoverage
+    over_all_ranks(coupling::QueryCoverage c, const MPI_Comm comm)
+    {
+      using namespace Utilities::MPI;
+      for (auto *n : {&c.n_queries,
+                      &c.n_inside,
+                      &c.n_below_I,
+                      &c.n_above_I,
+                      &c.n_below_eta,
+                      &c.n_above_eta,
+                      &c.n_flagged,
+                      &c.n_with_error})
+        *n = sum(*n, comm);
+      c.sum_relative_error = sum(c.sum_relative_error, comm);
+      c.min_I              = min(c.min_I, comm);
+      c.min_eta            = min(c.min_eta, comm);
+      c.max_I              = max(c.max_I, comm);
+      c.max_eta            = max(c.max_eta, comm);
+      c.max_relative_error = max(c.max_relative_error, comm);
+      return c;
+    }
+  } // namespace
+
+  FlowSolver::Implementation::Implementation(const FlowProblem        &problem,
+                                             const coupling::Rheology &law,
+                                             MPI_Comm communicator)
+    : comm(communicator)
+    , problem(problem)
+    , law(law)
+    , scene(create_scene(problem.geometry, law.grains()))
+    , domain(scene->domain(problem.discretization))
+    , p_max(scene->max_pressure())
+    , p_min(problem.solver.pressure_floor * p_max)
+    , pcout(std::cout, false)
+    , triangulation(communicator)
+    , fe(problem.discretization.degree)
+    , dof_handler(triangulation)
+    , epsilon(problem.solver.regularization)
+    , reference(scene->reference(law, problem.solver.pressure_floor))
+  {}
+
+  double
+  FlowSolver::Implementation::pressure(const Point<dim> &x) const
+  {
+    return std::max(scene->pressure(x[0], x[1]), p_min);
+  }
+
+  void
+  FlowSolver::Implementation::make_grid()
+  {
+    GridGenerator::subdivided_hyper_rectangle(
+      triangulation,
+      {domain.cells_x, domain.cells_s},
+      Point<dim>(domain.x_min, domain.s_min),
+      Point<dim>(domain.x_max, domain.s_max),
+      true);
+    if (domain.periodic_x)
+      {
+        std::vector<GridTools::PeriodicFacePair<
+          parallel::distributed::Triangulation<dim>::cell_iterator>>
+          pairs;
+        GridTools::collect_periodic_faces(triangulation, 0, 1, 0, pairs);
+        triangulation.add_periodicity(pairs);
+      }
+    // Grid sequencing: the first solve is on a coarser mesh (run()).
+    triangulation.refine_global(problem.discretization.global_refinements -
+                                n_coarse_levels());
+  }
+
+  void
+  FlowSolver::Implementation::setup_system()
+  {
+    TimerOutput::Scope t(*timer, "setup");
+    dof_handler.distribute_dofs(fe);
+    locally_owned = dof_handler.locally_owned_dofs();
+    DoFTools::extract_locally_relevant_dofs(dof_handler, locally_relevant);
+
+    auto &constraints = system.constraints;
+    constraints.clear();
+    constraints.reinit(locally_relevant);
+    DoFTools::make_hanging_node_constraints(dof_handler, constraints);
+    if (domain.periodic_x)
+      DoFTools::make_periodicity_constraints(dof_handler, 0, 1, 0, constraints);
+    for (const Side wall : domain.walls)
+      VectorTools::interpolate_boundary_values(dof_handler,
+                                               static_cast<types::boundary_id>(
+                                                 wall),
+                                               Functions::ZeroFunction<dim>(),
+                                               constraints);
+    constraints.close();
+
+    DynamicSparsityPattern dsp(locally_relevant);
+    DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, false);
+    SparsityTools::distribute_sparsity_pattern(dsp,
+                                               locally_owned,
+                                               comm,
+                                               locally_relevant);
+    system.matrix.reinit(locally_owned, locally_owned, dsp, comm);
+    solution.reinit(locally_owned, locally_relevant, comm);
+    evaluation_point.reinit(locally_owned, locally_relevant, comm);
+    ghosted_update.reinit(locally_owned, locally_relevant, comm);
+    dual = DirectionField();
+    current.reinit(locally_owned, comm);
+    system.update.reinit(locally_owned, comm);
+    system.rhs.reinit(locally_owned, comm);
+    amg.amg.reset();
+    system.ready = false;
+
+    // ||F||: the residual at u = 0 is minus the load vector.
+    MPIVector zero(locally_owned, locally_relevant, comm);
+    load_norm = assemble_system(zero, Linearization::picard, false);
+    if (!(load_norm > 0))
+      load_norm = 1;
+  }
+
+  // One pass of assemble_system(): what it computes, and the scratch space
+  // reused from cell to cell.
+  class FlowSolver::Implementation::CellAssembly
+  {
+  public:
+    CellAssembly(const FE_Q<dim> &fe,
+                 const MPIVector &u,
+                 Linearization    mode,
+                 bool             with_matrix,
+                 const TrialStep *trial,
+                 const double     body_force)
+      // degree + 2 points per direction. degree + 1 (as step-15) was
+      // tried: 6-22 % fewer instructions, the same nonlinear / linear
+      // ratio, but the periodic strip at 263 425 DoFs then stagnated at
+      // 1.1x its round-off floor instead of below it (docs/performance.md).
+      : quadrature(fe.degree + 2)
+      , fe_values(fe,
+                  quadrature,
+                  update_values | update_gradients | update_quadrature_points |
+                    update_JxW_values)
+      , dofs_per_cell(fe.n_dofs_per_cell())
+      , n_q(quadrature.size())
+      , u(u)
+      , mode(mode)
+      , with_matrix(with_matrix)
+      , trial(trial)
+      , body_force(body_force)
+      , matrix(dofs_per_cell, dofs_per_cell)
+      , rhs(dofs_per_cell)
+      , gx(dofs_per_cell)
+      , gy(dofs_per_cell)
+      , tx(dofs_per_cell)
+      , ty(dofs_per_cell)
+      , u_local(dofs_per_cell)
+      , du_local(dofs_per_cell)
+      , dofs(dofs_per_cell)
+    {}
+
+    const QGauss<dim>  quadrature;
+    FEValues<dim>      fe_values;
+    const unsigned int dofs_per_cell, n_q;
+
+    const MPIVector    &u;
+    const Linearization mode;
+    const bool          with_matrix;
+    const TrialStep    *trial;
+    const double        body_force;
+
+    DoFHandler<dim>::active_cell_iterator cell;
+    FullMatrix<double>                    matrix;
+    Vector<double>                        rhs;
+    // Shape gradients by component (gx, gy) and their images under the
+    // point's 2x2 tangent (tx, ty): plain arrays the compiler vectorizes.
+    std::vector<double>                  gx, gy, tx, ty;
+    Vector<double>                       u_local, du_local;
+    std::vector<types::global_dof_index> dofs;
+  };
+
+  // The state at one quadrature point.
+  struct FlowSolver::Implementation::PointState
+  {
+    Tensor<1, dim> grad_u, grad_du;
+    /// The accepted state's gradient (that of a trial u0 + lambda du).
+    Tensor<1, dim>           grad0;
+    double                   gd = 0, p = 0;
+    coupling::ViscosityState v;
+    Tensor<1, dim>           m; ///< grad u / |grad u|_reg
+  };
+
+  // Assembles the residual R(u) (rhs = -R) and, with @p with_matrix, the
+  // Picard matrix (eta_eff) or the Newton tangent with the safeguard.
+  // Returns ||R|| over the unconstrained DoFs.
+  //
+  // Newton tangent, with m = grad u / gr (gr = |grad u|_reg) and
+  // c = 1 - d ln tau / d ln gr:
+  //   plain        eta (I - c m (x) m)
+  //   primal-dual  eta (I - c (w (x) m + m (x) w) / 2)
+  // (Chan, Golub & Mulet 1999 for total variation; the stress-velocity
+  // Newton of viscoplastic and ice-sheet solvers). w is a second unknown
+  // at each quadrature point with the constitutive relation written as
+  // w gr = grad u; linearizing it about (u0, w0) gives
+  //   dw = (m0 - w0) + (grad du - w0 (m0 . grad du)) / gr0,
+  // and eliminating dw from the linearized momentum balance gives the
+  // tangent above (symmetrized) with the ordinary residual on the right:
+  // the same solution, w -> m at convergence. Why: where the stress
+  // saturates (mu(I) at I >> I0, the free-surface corners of the channel,
+  // c -> 1) the plain tangent's stiffness along m is eta (1 - c) ~ 1e-4
+  // eta, and Newton throws |grad u| there to 1e7 1/s (measured on the
+  // channel's third Kelly cycle); w is kept in the unit ball (|m| < 1), so
+  // the rank-two term cannot cancel the stiffness along a gradient that has
+  // jumped away from the direction the stress had.
+  double
+  FlowSolver::Implementation::assemble_system(const MPIVector &u,
+                                              Linearization    mode,
+                                              bool             with_matrix,
+                                              const TrialStep *trial)
+  {
+    CellAssembly       a(fe, u, mode, with_matrix, trial, scene->body_force());
+    TimerOutput::Scope t(*timer, "assembly");
+    system.ready = false;
+    prepare_direction_field(a.n_q, trial != nullptr);
+    if (with_matrix)
+      {
+        system.matrix = 0;
+        system.mode   = mode;
+      }
+    system.rhs = 0;
+    counts     = AssemblyCounts();
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          a.cell = cell;
+          assemble_cell(a);
+        }
+    if (with_matrix)
+      system.matrix.compress(VectorOperation::add);
+    system.rhs.compress(VectorOperation::add);
+    counts.safeguarded = Utilities::MPI::sum(counts.safeguarded, comm);
+    counts.clamped     = Utilities::MPI::sum(counts.clamped, comm);
+    counts.nonconvex   = Utilities::MPI::sum(counts.nonconvex, comm);
+    return system.rhs.l2_norm();
+  }
+
+  // One w per quadrature point of the mesh, and room for a trial's.
+  void
+  FlowSolver::Implementation::prepare_direction_field(const unsigned int n_q,
+                                                      const bool is_trial)
+  {
+    if (!problem.solver.primal_dual_newton)
+      return;
+    const std::size_t n_points = triangulation.n_active_cells() * n_q;
+    if (dual.accepted.size() != n_points)
+      {
+        dual.accepted.assign(n_points, Tensor<1, dim>());
+        dual.reset = true;
+      }
+    if (is_trial)
+      dual.trial.resize(n_points);
+  }
+
+  void
+  FlowSolver::Implementation::assemble_cell(CellAssembly &a)
+  {
+    a.fe_values.reinit(a.cell);
+    // The gradients at each point are summed from these (point_state()),
+    // with the shape gradients the tangent uses (FEValues::
+    // get_function_gradients() allocates a vector per call).
+    a.cell->get_dof_values(a.u, a.u_local);
+    if (a.trial)
+      a.cell->get_dof_values(a.trial->update, a.du_local);
+    a.matrix = 0;
+    a.rhs    = 0;
+    for (unsigned int q = 0; q < a.n_q; ++q)
+      {
+        const PointState     s = point_state(a, q);
+        const Tensor<1, dim> w = direction(a, q, s);
+        add_point(a, q, s, w, tangent_coefficient(a.mode, s, w));
+      }
+    if (a.with_matrix)
+      for (unsigned int i = 0; i < a.dofs_per_cell; ++i)
+        for (unsigned int j = i + 1; j < a.dofs_per_cell; ++j)
+          a.matrix(i, j) = a.matrix(j, i);
+    a.cell->get_dof_indices(a.dofs);
+    if (a.with_matrix)
+      system.constraints.distribute_local_to_global(
+        a.matrix, a.rhs, a.dofs, system.matrix, system.rhs);
+    else
+      system.constraints.distribute_local_to_global(a.rhs, a.dofs, system.rhs);
+  }
+
+  // Gradients, pressure and the law at point q (the shape gradients by
+  // component into a.gx, a.gy); counts clamped points and trial points
+  // whose path leaves the increasing flow curve.
+  FlowSolver::Implementation::PointState
+  FlowSolver::Implementation::point_state(CellAssembly &a, const unsigned int q)
+  {
+    PointState s;
+    for (unsigned int j = 0; j < a.dofs_per_cell; ++j)
+      {
+        const Tensor<1, dim> &g = a.fe_values.shape_grad(j, q);
+        a.gx[j]                 = g[0];
+        a.gy[j]                 = g[1];
+        s.grad_u += a.u_local[j] * g;
+        if (a.trial)
+          s.grad_du += a.du_local[j] * g;
+      }
+    s.gd = s.grad_u.norm();
+    s.p  = pressure(a.fe_values.quadrature_point(q));
+    s.v  = law.viscosity(s.gd, s.p, epsilon);
+    counts.clamped += s.v.stress.ic_clamped;
+    s.grad0 = a.trial ? s.grad_u - a.trial->lambda * s.grad_du : s.grad_u;
+    // |grad u| along the segment from the accepted state is convex in
+    // lambda: its largest value is at an end.
+    if (a.trial && track_convexity &&
+        (s.v.dstress_drate < 0 ||
+         std::max(s.gd, s.grad0.norm()) >= decreasing_rates.at(s.p)))
+      ++counts.nonconvex;
+    s.m = s.grad_u / s.v.regularized_rate;
+    return s;
+  }
+
+  // The direction w of the tangent's rank-two term: m for plain Newton,
+  // the primal-dual iterate otherwise (stored, or advanced to a trial).
+  Tensor<1, dim>
+  FlowSolver::Implementation::direction(const CellAssembly &a,
+                                        const unsigned int  q,
+                                        const PointState   &s)
+  {
+    if (!problem.solver.primal_dual_newton)
+      return s.m;
+    const std::size_t index = a.cell->active_cell_index() * a.n_q + q;
+    if (!a.trial)
+      {
+        if (dual.reset)
+          dual.accepted[index] = s.m;
+        return dual.accepted[index];
+      }
+    // Linearized w gr = grad u about the accepted state u0 = u - lambda du,
+    // w0, projected into the unit ball.
+    const double lambda = a.trial->lambda;
+    const double gr0    = std::sqrt(s.grad0.norm_square() + epsilon * epsilon);
+    const Tensor<1, dim> m0 = s.grad0 / gr0;
+    const Tensor<1, dim> w0 = dual.accepted[index];
+    const Tensor<1, dim> dw =
+      (m0 - w0) + (s.grad_du - w0 * (m0 * s.grad_du)) / gr0;
+    // (u, w) move together along their joint Newton direction, with the
+    // step length of the line search, unless the step was cut below 0.1
+    // (four halvings or more): then the linearization about (u0, w0) failed
+    // and its prediction of w is dropped too; w restarts at m (a plain
+    // tangent next). Measured (Newton steps on the final mesh, bench
+    // channel r3-r6 / channel scene per mesh / default scene): 10 9 10 9 /
+    // 11 8 13 9 10 10 / 24, 11 like this; without the restart 10 9 10 9 /
+    // 30 8 13 9 10 10 / 36, 12; restarting after any damped step 10 11 10
+    // 18 / 11 7 10 10 9 9 / 24, 12; with the full dw whatever the step 10 9
+    // 9 9 / 27 6 10 9 9 8 (40-54 steps in all); plain Newton 11 12 11 11
+    // (r6 only through the epsilon ladder) / 7 8 10 10 10 36 / 26, 11.
+    Tensor<1, dim> w    = lambda < 0.1 ? s.m : w0 + lambda * dw;
+    const double   norm = w.norm();
+    if (norm > 1)
+      w /= norm;
+    dual.trial[index] = w;
+    return w;
+  }
+
+  // c = 1 - d ln tau / d ln gr (plain tangent eta (I - c m (x) m),
+  // deta/dgd = -c eta gd / gr^2), 0 for Picard. The rank-two term's extreme
+  // eigenvalues are (w.m -+ |w||m|)/2: the smallest eigenvalue of the
+  // tangent is kept >= safety eta.
+  double
+  FlowSolver::Implementation::tangent_coefficient(const Linearization   mode,
+                                                  const PointState     &s,
+                                                  const Tensor<1, dim> &w)
+  {
+    const auto  &v  = s.v;
+    const double gr = v.regularized_rate;
+    double       c =
+      s.gd > 0 ? -v.dviscosity_drate * gr * gr / (s.gd * v.viscosity) : 0;
+    if (mode == Linearization::picard)
+      return 0;
+    if (c > 0)
+      {
+        const double safety = problem.solver.tangent_safety;
+        const double top    = 0.5 * (w * s.m + w.norm() * s.m.norm());
+        if (1 - c * top < safety)
+          {
+            c = (1 - safety) / top;
+            ++counts.safeguarded;
+          }
+      }
+    return c;
+  }
+
+  // The point's contribution is grad phi_i . A grad phi_j with the
+  // symmetric A = JxW (eta I - ce (w (x) m + m (x) w)): A is applied to
+  // each shape gradient once (tx, ty), so each entry of the lower triangle
+  // costs two multiply-adds per point.
+  void
+  FlowSolver::Implementation::add_point(CellAssembly         &a,
+                                        const unsigned int    q,
+                                        const PointState     &s,
+                                        const Tensor<1, dim> &w,
+                                        const double          c) const
+  {
+    static_assert(dim == 2, "the 2x2 point tangent below");
+    const double eta  = s.v.viscosity;
+    const auto  &m    = s.m;
+    const double JxW  = a.fe_values.JxW(q);
+    const double ce   = 0.5 * c * eta;
+    const double a_xx = JxW * (eta - 2 * ce * w[0] * m[0]);
+    const double a_xy = -JxW * ce * (w[0] * m[1] + w[1] * m[0]);
+    const double a_yy = JxW * (eta - 2 * ce * w[1] * m[1]);
+    const double sx   = JxW * eta * s.grad_u[0];
+    const double sy   = JxW * eta * s.grad_u[1];
+    const double fJxW = a.body_force * JxW;
+    for (unsigned int i = 0; i < a.dofs_per_cell; ++i)
+      a.rhs(i) +=
+        fJxW * a.fe_values.shape_value(i, q) - (sx * a.gx[i] + sy * a.gy[i]);
+    if (!a.with_matrix)
+      return;
+    for (unsigned int j = 0; j < a.dofs_per_cell; ++j)
+      {
+        a.tx[j] = a_xx * a.gx[j] + a_xy * a.gy[j];
+        a.ty[j] = a_xy * a.gx[j] + a_yy * a.gy[j];
+      }
+    for (unsigned int i = 0; i < a.dofs_per_cell; ++i)
+      {
+        double *row = &a.matrix(i, 0);
+        for (unsigned int j = 0; j <= i; ++j)
+          row[j] += a.gx[i] * a.tx[j] + a.gy[i] * a.ty[j];
+      }
+  }
+
+  double
+  FlowSolver::Implementation::residual(const MPIVector &u)
+  {
+    return assemble_system(u, Linearization::picard, false) / load_norm;
+  }
+
+  void
+  FlowSolver::Implementation::refine_mesh(const bool everywhere)
+  {
+    if (everywhere)
+      for (const auto &cell : triangulation.active_cell_iterators())
+        if (cell->is_locally_owned())
+          cell->set_refine_flag();
+    if (!everywhere)
+      {
+        Vector<float> indicators(triangulation.n_active_cells());
+        KellyErrorEstimator<dim>::estimate(dof_handler,
+                                           QGauss<dim - 1>(fe.degree + 1),
+                                           {},
+                                           solution,
+                                           indicators);
+        parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(
+          triangulation,
+          indicators,
+          problem.discretization.refine_fraction,
+          problem.discretization.coarsen_fraction);
+      }
+    parallel::distributed::SolutionTransfer<dim, MPIVector> transfer(
+      dof_handler);
+    triangulation.prepare_coarsening_and_refinement();
+    transfer.prepare_for_coarsening_and_refinement(solution);
+    triangulation.execute_coarsening_and_refinement();
+    setup_system();
+    MPIVector transferred(locally_owned, comm);
+    transfer.interpolate(transferred);
+    system.constraints.distribute(transferred);
+    solution = transferred;
+  }
+
+  // Samples the solution along the line x = 0 (the strip's edge, the
+  // channel's centre line) at Gauss-Lobatto points of each cell face there.
+  void
+  FlowSolver::Implementation::sample_profile()
+  {
+    const QGaussLobatto<1>  line(fe.degree + 3);
+    std::vector<Point<dim>> points;
+    for (const auto &x : line.get_points())
+      points.emplace_back(0, x[0]);
+    const Quadrature<dim> on_face(points,
+                                  std::vector<double>(points.size(), 1.0));
+    FEValues<dim>         fe_values(
+      fe, on_face, update_values | update_gradients | update_quadrature_points);
+    std::vector<double>         u(points.size());
+    std::vector<Tensor<1, dim>> grad_u(points.size());
+    const double                L = domain.s_max - domain.s_min;
+    std::vector<ProfilePoint>   local;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned() &&
+          std::abs(cell->face(0)->center()[0]) < 1e-10 * L)
+        {
+          fe_values.reinit(cell);
+          fe_values.get_function_values(solution, u);
+          fe_values.get_function_gradients(solution, grad_u);
+          for (unsigned int q = 0; q < points.size(); ++q)
+            {
+              ProfilePoint pt;
+              const auto  &x = fe_values.quadrature_point(q);
+              pt.s           = x[1];
+              pt.u           = u[q];
+              pt.pressure    = pressure(x);
+              pt.shear_rate  = grad_u[q].norm();
+              pt.I           = law.inertial_number(pt.shear_rate, pt.pressure);
+              pt.viscosity =
+                law.viscosity(pt.shear_rate, pt.pressure, epsilon).viscosity;
+              pt.stress       = pt.viscosity * pt.shear_rate;
+              pt.yield_stress = law.yield_stress(pt.pressure);
+              pt.u_reference =
+                reference.velocity ? reference.velocity(pt.s) : 0;
+              local.push_back(pt);
+            }
+        }
+    // Gathered as plain doubles (ProfilePoint has no serialize()).
+    constexpr unsigned int n_fields = sizeof(ProfilePoint) / sizeof(double);
+    static_assert(n_fields * sizeof(double) == sizeof(ProfilePoint));
+    std::vector<double> flat(local.size() * n_fields);
+    std::memcpy(flat.data(), local.data(), flat.size() * sizeof(double));
+    std::vector<ProfilePoint> all;
+    for (const auto &part : Utilities::MPI::all_gather(comm, flat))
+      {
+        const std::size_t n = part.size() / n_fields;
+        all.resize(all.size() + n);
+        std::memcpy(&all[all.size() - n],
+                    part.data(),
+                    n * sizeof(ProfilePoint));
+      }
+    std::sort(all.begin(), all.end(), [](const auto &a, const auto &b) {
+      return a.s < b.s;
+    });
+    summary.profile.clear();
+    for (const auto &pt : all)
+      if (summary.profile.empty() ||
+          pt.s - summary.profile.back().s > 1e-12 * L)
+        summary.profile.push_back(pt);
+  }
+
+  // The integral of u over the domain, per unit width on a strip.
+  double
+  FlowSolver::Implementation::flux() const
+  {
+    const QGauss<dim> quadrature(fe.degree + 2);
+    FEValues<dim> fe_values(fe, quadrature, update_values | update_JxW_values);
+    std::vector<double> u(quadrature.size());
+    double              integral = 0;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          fe_values.reinit(cell);
+          fe_values.get_function_values(solution, u);
+          for (unsigned int q = 0; q < quadrature.size(); ++q)
+            integral += u[q] * fe_values.JxW(q);
+        }
+    integral = Utilities::MPI::sum(integral, comm);
+    if (domain.flux_per_unit_width)
+      integral /= domain.x_max - domain.x_min;
+    return integral;
+  }
+
+  // ||u - u_ref|| / ||u_ref|| in L2 over the domain.
+  void
+  FlowSolver::Implementation::compare_with_reference()
+  {
+    const ReferenceVelocity velocity(reference.velocity);
+    Vector<float>           cellwise(triangulation.n_active_cells());
+    const QGauss<dim>       error_quadrature(fe.degree + 3);
+    VectorTools::integrate_difference(dof_handler,
+                                      solution,
+                                      velocity,
+                                      cellwise,
+                                      error_quadrature,
+                                      VectorTools::L2_norm);
+    const double error =
+      VectorTools::compute_global_error(triangulation,
+                                        cellwise,
+                                        VectorTools::L2_norm);
+    MPIVector zero(locally_owned, locally_relevant, comm);
+    VectorTools::integrate_difference(dof_handler,
+                                      zero,
+                                      velocity,
+                                      cellwise,
+                                      error_quadrature,
+                                      VectorTools::L2_norm);
+    const double norm = VectorTools::compute_global_error(triangulation,
+                                                          cellwise,
+                                                          VectorTools::L2_norm);
+    summary.reference = reference.name;
+    summary.reference_l2_error = norm > 0 ? error / norm : error;
+  }
+
+  // The step-57 process_solution: the profile, flux, surface velocity, the
+  // error against the reference, and the scene's own quantities (plug,
+  // reference values).
+  void
+  FlowSolver::Implementation::process_solution()
+  {
+    TimerOutput::Scope t(*timer, "process solution");
+    sample_profile();
+    double surface = 0;
+    for (const auto &pt : summary.profile)
+      surface = std::max(surface, pt.u);
+    summary.surface_velocity = surface;
+    summary.flux             = flux();
+    summary.n_cells          = triangulation.n_global_active_cells();
+    summary.n_dofs           = dof_handler.n_dofs();
+    if (reference.velocity)
+      compare_with_reference();
+    scene->summarize(reference, summary);
+  }
+
+  void
+  FlowSolver::Implementation::output_results(unsigned int cycle)
+  {
+    TimerOutput::Scope      t(*timer, "output");
+    const FlowPostprocessor postprocessor(
+      law, [this](const Point<dim> &x) { return pressure(x); }, epsilon);
+    DataOut<dim> data_out;
+    data_out.attach_dof_handler(dof_handler);
+    data_out.add_data_vector(solution, "u");
+    data_out.add_data_vector(solution, postprocessor);
+    Vector<float> subdomain(triangulation.n_active_cells());
+    subdomain = static_cast<float>(triangulation.locally_owned_subdomain());
+    data_out.add_data_vector(subdomain, "subdomain");
+    data_out.build_patches(fe.degree);
+
+    const unsigned int rank    = Utilities::MPI::this_mpi_process(comm);
+    const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+    auto               piece   = [&](unsigned int r) {
+      return "solution_" + Utilities::int_to_string(cycle, 2) + "." +
+             Utilities::int_to_string(r, 4) + ".vtu";
+    };
+    coupling::write_atomically(output.directory / piece(rank),
+                               [&](const std::filesystem::path &tmp) {
+                                 std::ofstream out(tmp);
+                                 data_out.write_vtu(out);
+                               });
+    if (rank != 0)
+      return;
+    std::vector<std::string> pieces;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      pieces.push_back(piece(r));
+    const std::string pvtu =
+      "solution_" + Utilities::int_to_string(cycle, 2) + ".pvtu";
+    coupling::write_atomically(output.directory / pvtu,
+                               [&](const std::filesystem::path &tmp) {
+                                 std::ofstream out(tmp);
+                                 data_out.write_pvtu_record(out, pieces);
+                               });
+    pvd_records.emplace_back(cycle, pvtu);
+    coupling::write_atomically(output.directory / "solution.pvd",
+                               [&](const std::filesystem::path &tmp) {
+                                 std::ofstream out(tmp);
+                                 DataOutBase::write_pvd_record(out,
+                                                               pvd_records);
+                               });
+  }
+
+  void
+  FlowSolver::Implementation::start_run(const OutputSettings &out)
+  {
+    output          = out;
+    const bool root = Utilities::MPI::this_mpi_process(comm) == 0;
+    pcout.set_condition(root && !output.quiet);
+    timer             = std::make_unique<TimerOutput>(comm,
+                                          pcout,
+                                          TimerOutput::summary,
+                                          TimerOutput::wall_times);
+    summary           = FlowSummary();
+    summary.scene     = scene->name();
+    summary.rheology  = law.name();
+    summary.n_ranks   = Utilities::MPI::n_mpi_processes(comm);
+    summary.epsilon   = problem.solver.regularization;
+    summary.diagnosis = diagnose_before_solving(law, reference.profile);
+  }
+
+  // Grid sequencing: Newton from a cold start needs many damped steps
+  // where a plug stiffens (~log(1/epsilon) of them); on a mesh 4^k times
+  // smaller they are cheap, and the interpolated solution is a start from
+  // which the fine mesh needs a few full steps.
+  void
+  FlowSolver::Implementation::solve_with_grid_sequencing()
+  {
+    const auto  &s                = problem.solver;
+    const auto   solve0           = std::chrono::steady_clock::now();
+    const double cpu0             = cpu_seconds();
+    const double coarse_tolerance = std::max(s.tolerance, 1e-3);
+    summary.converged =
+      solve_with_continuation(s.picard_iterations,
+                              n_coarse_levels() > 0 ? coarse_tolerance :
+                                                      s.tolerance);
+    for (unsigned int level = 1; level <= n_coarse_levels(); ++level)
+      {
+        refine_mesh(true);
+        pcout << "  finer mesh: " << dof_handler.n_dofs() << " DoFs"
+              << std::endl;
+        summary.converged = solve_with_continuation(
+          0, level == n_coarse_levels() ? s.tolerance : coarse_tolerance);
+      }
+    summary.final_nonlinear_solve_time     = seconds_since(solve0);
+    summary.final_nonlinear_solve_cpu_time = cpu_seconds() - cpu0;
+    summary.nonlinear_solve_time           = summary.final_nonlinear_solve_time;
+    process_solution();
+    if (output.write_files)
+      output_results(0);
+    summary.cycles.emplace_back(summary.n_dofs, summary.reference_l2_error);
+  }
+
+  void
+  FlowSolver::Implementation::solve_adaptive_cycle(const unsigned int cycle)
+  {
+    refine_mesh();
+    pcout << "  cycle " << cycle << ": " << dof_handler.n_dofs() << " DoFs"
+          << std::endl;
+    const auto   cycle0 = std::chrono::steady_clock::now();
+    const double cpu0   = cpu_seconds();
+    summary.converged   = solve_with_continuation(0, problem.solver.tolerance);
+    summary.final_nonlinear_solve_time     = seconds_since(cycle0);
+    summary.final_nonlinear_solve_cpu_time = cpu_seconds() - cpu0;
+    summary.nonlinear_solve_time += summary.final_nonlinear_solve_time;
+    process_solution();
+    if (output.write_files)
+      output_results(cycle);
+    summary.cycles.emplace_back(summary.n_dofs, summary.reference_l2_error);
+  }
+
+  // Sentences about the result: convergence, flow, clamped points.
+  void
+  FlowSolver::Implementation::diagnose_result()
+  {
+    const double tolerance = problem.solver.tolerance;
+    if (!summary.converged)
+      summary.diagnosis +=
+        "Newton did not reach |R|/|F| <= " + format_number(tolerance) +
+        " (reached " + format_number(summary.final_residual) + "). ";
+    else if (summary.final_residual > tolerance)
+      summary.diagnosis +=
+        "converged to the round-off floor: |R|/|F| = " +
+        format_number(summary.final_residual) + " is above the tolerance " +
+        format_number(tolerance) +
+        " but below the residual of the exact discrete solution rounded to "
+        "doubles (" +
+        format_number(summary.roundoff_floor) + "). ";
+    if (!summary.flowing)
+      summary.diagnosis += "no flow: the stress is below the yield stress "
+                           "through the whole layer (plug thicker than the "
+                           "layer; below the cohesive h_stop). ";
+    if (counts.clamped > 0)
+      summary.diagnosis += "Ic was clamped below 1 at " +
+                           std::to_string(counts.clamped) +
+                           " quadrature points. ";
+  }
+
+  // The coverage of the law's queries (all ranks), the files, the summary
+  // on the screen.
+  FlowSummary
+  FlowSolver::Implementation::finish_run(
+    const std::chrono::steady_clock::time_point start)
+  {
+    while (!summary.diagnosis.empty() && summary.diagnosis.back() == ' ')
+      summary.diagnosis.pop_back();
+    summary.coverage  = over_all_ranks(law.coverage(), comm);
+    summary.wall_time = seconds_since(start);
+    if (Utilities::MPI::this_mpi_process(comm) == 0 && output.write_files)
+      write_profile_files(output.directory, summary, scene->profile_axis());
+    pcout << summary.to_text();
+    return summary;
+  }
+
+  FlowSummary
+  FlowSolver::Implementation::run(const OutputSettings &out)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    start_run(out);
+    make_grid();
+    setup_system();
+    pcout << summary.scene << " (" << law.name()
+          << "): " << dof_handler.n_dofs() << " DoFs on " << summary.n_ranks
+          << " rank(s)" << std::endl;
+    if (reference.profile.no_steady_flow)
+      {
+        summary.converged = false;
+        process_solution();
+        return finish_run(start);
+      }
+    solve_with_grid_sequencing();
+    for (unsigned int cycle = 1;
+         cycle <= problem.discretization.adaptive_cycles;
+         ++cycle)
+      solve_adaptive_cycle(cycle);
+    summary.ic_clamped_points = counts.clamped;
+    measure_one_linear_solve();
+    diagnose_result();
+    return finish_run(start);
+  }
+
+  FlowSolver::FlowSolver(const FlowProblem        &problem,
+                         const coupling::Rheology &law,
+                         MPI_Comm                  communicator)
+    : impl(std::make_unique<Implementation>(problem, law, communicator))
+  {}
+
+  FlowSolver::~FlowSolver() = default;
+
+  void
+  FlowSolver::set_reference(const std::string            &name,
+                            std::function<double(double)> velocity)
+  {
+    impl->set_reference(name, std::move(velocity));
+  }
+
+  FlowSummary
+  FlowSolver::run(const OutputSettings &output)
+  {
+    return impl->run(output);
+  }
+} // namespace cohflow::continuum

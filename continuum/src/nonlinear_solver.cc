@@ -1,0 +1,588 @@
+// FlowSolver's nonlinear iteration (design §5, ASPECT's approach): Picard
+// steps, then Newton with a line search and a positive-definite safeguard
+// on the tangent (assemble_system(), flow_solver.cc), continuation in the
+// regularization epsilon when the target fails, and the linear solves (CG
+// with a reused algebraic multigrid, inexact Newton).
+#include <deal.II/lac/solver_cg.h>
+#include <deal.II/lac/trilinos_index_access.h>
+#include <deal.II/lac/trilinos_solver.h>
+
+#include <Epetra_MultiVector.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "flow_solver_implementation.h"
+
+namespace cohflow::continuum
+{
+  using namespace dealii;
+
+  namespace
+  {
+    // Eisenstat and Walker's choice 2 for the CG tolerance of inexact
+    // Newton, eta_k = 0.9 (r_k / r_{k-1})^2 (safeguarded, at most 0.1), so
+    // that the linear solves are only as accurate as the linearization is;
+    // it never asks for more than a tenth of what the nonlinear tolerance
+    // needs.
+    class ForcingTerms
+    {
+    public:
+      ForcingTerms(const NonlinearSolverSettings &settings, double tolerance)
+        : settings(settings)
+        , tolerance(tolerance)
+      {}
+
+      /// The relative CG tolerance of the next step at ||R|| = @p r; the
+      /// sequence advances on Newton steps after the first.
+      double
+      next(bool advance, double r, double r_previous)
+      {
+        if (!settings.inexact_newton)
+          return settings.linear_tolerance;
+        if (advance)
+          {
+            const double safeguard = gamma * eta * eta;
+            eta                    = gamma * std::pow(r / r_previous, 2);
+            if (safeguard > 0.1)
+              eta = std::max(eta, safeguard);
+            eta = std::min(eta, eta_max);
+          }
+        return std::max(settings.linear_tolerance,
+                        std::min(eta_max, std::max(eta, 0.1 * tolerance / r)));
+      }
+
+    private:
+      static constexpr double        eta_max = 0.1, gamma = 0.9;
+      const NonlinearSolverSettings &settings;
+      const double                   tolerance;
+      double                         eta = eta_max;
+    };
+  } // namespace
+
+  // The target epsilon first (from the current solution, after Picard
+  // steps); only if Newton fails there, back to that start (the last
+  // converged state: the previous cycle's or the coarser mesh's solution,
+  // interpolated) and through the continuation ladder epsilon * factor^k,
+  // k = steps ... 0, each stage starting from the previous one. Returns
+  // convergence at the target.
+  //
+  // The direct attempt gets the full `Max Newton iterations`, as the solver
+  // before adaptive continuation had on every adaptive cycle: Kelly cycles
+  // of the mu(I) channel need ~35 steps at the target epsilon (a slow phase
+  // with safeguarded points at the free-surface corners, where p is at the
+  // floor, I ~ 1e3 and mu(I) is flat), and from the same start the ladder
+  // needs ~130 (measured, docs/performance.md). A cap of 25 turned them into
+  // ladder runs.
+  bool
+  FlowSolver::Implementation::solve_with_continuation(unsigned int picard_steps,
+                                                      double       tolerance)
+  {
+    const auto  &s      = problem.solver;
+    const double target = s.regularization;
+    MPIVector    start  = solution;
+    if (s.adaptive_continuation || s.continuation_steps == 0)
+      {
+        epsilon = target;
+        if (nonlinear_solve(picard_steps, tolerance, s.max_newton_iterations))
+          return true;
+        if (s.continuation_steps == 0)
+          return false;
+        // Stagnation below the ladder's intermediate tolerance: the iterate
+        // is closer to the target solution than any ladder stage would hand
+        // on, and no direction reduces ||R|| any more. Measured on the
+        // cohesive periodic strip at 263 425 DoFs: a floor at |R|/|F| ~
+        // 1.4e-7, the same with CG to 1e-8 every step and at the end of the
+        // ladder (round-off in the plug's stiff system, growing with the
+        // DoFs, is the likely cause). Keep the state, report
+        // non-convergence.
+        if (stop.stagnated &&
+            summary.final_residual <= std::max(tolerance, 1e-6))
+          {
+            pcout << "    stagnated at eps=" << target
+                  << " below the ladder's tolerance: no continuation"
+                  << std::endl;
+            summary.diagnosis +=
+              "Newton stagnated at |R|/|F| = " +
+              format_number(summary.final_residual) +
+              " below the continuation's stage tolerance, where no Newton or "
+              "Picard direction reduces it (a floor of this discretization, "
+              "not a divergence). ";
+            return false;
+          }
+        pcout << "    no convergence at eps=" << target
+              << ": continuation in epsilon from the start state" << std::endl;
+        solution = start;
+      }
+    bool ok = false;
+    for (int k = s.continuation_steps; k >= 0; --k)
+      {
+        epsilon         = target * std::pow(s.continuation_factor, k);
+        const bool last = k == 0;
+        ok = nonlinear_solve(k == int(s.continuation_steps) ? picard_steps : 0,
+                             last ? tolerance : std::max(tolerance, 1e-6),
+                             s.max_newton_iterations);
+      }
+    return ok;
+  }
+
+  // Picard steps (one also when the start is worse than u = 0), then Newton
+  // with a line search (line_search()) and inexact linear solves
+  // (ForcingTerms), at the current epsilon.
+  bool
+  FlowSolver::Implementation::nonlinear_solve(unsigned int picard_steps,
+                                              double       tolerance,
+                                              unsigned int max_newton_steps)
+  {
+    TimerOutput::Scope t(*timer, "nonlinear solve");
+    decreasing_rates.tabulate(law, epsilon, p_min, p_max);
+    const auto mode_of = [&](unsigned int k) {
+      return k < picard_steps ? Linearization::picard : Linearization::newton;
+    };
+    // One pass: the residual and the first step's matrix (a plain Newton
+    // tangent: the direction iterate starts from the state).
+    dual.reset = true;
+    double r   = assemble_system(solution, mode_of(0), true) / load_norm;
+    dual.reset = false;
+    // A start worse than u = 0 (||R|| > ||F||) gets one Picard step first
+    // (its matrix is assembled again below). Grid sequencing hands over such
+    // starts where the coarse mesh cannot place a plug edge or a corner
+    // layer: the interpolated coarse solution has |R|/|F| = 2.3 and 3.2 on
+    // the default scene's 585- and 2193-DoF meshes (the coarse Q2 solution
+    // shears cells that are plug on the finer mesh), 1.5-3.2 on every mesh
+    // of the mu(I) channel. From there a full Picard step (the secant
+    // viscosity, stiff where the tangent is soft) gives 0.07 and 0.10, where
+    // Newton took lambda = 1/16 and 1/32 (3.2 -> 2.3) first. Measured
+    // (docs/performance.md): final-mesh Newton steps 11 -> 9 on the default
+    // scene, 10 -> 7 on the channel at 7.4e4 DoFs.
+    if (picard_steps == 0 && r > 1)
+      picard_steps = 1;
+    system.ready                 = true;
+    system.safeguarded           = counts.safeguarded;
+    const unsigned int max_steps = picard_steps + max_newton_steps;
+    ForcingTerms       forcing_terms(problem.solver, tolerance);
+    double             r_previous = r, last_lambda = 1;
+    unsigned int       newton = 0;
+    stop                      = StopReason();
+    summary.roundoff_floor    = 0; // of this mesh and stage only
+    for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
+      {
+        const auto    mode = mode_of(k);
+        NonlinearStep step;
+        step.kind    = mode == Linearization::picard ? "picard" : "newton";
+        step.epsilon = epsilon;
+        if (!system.ready || system.mode != mode)
+          {
+            assemble_system(solution, mode, true);
+            system.safeguarded = counts.safeguarded;
+          }
+        step.safeguarded = system.safeguarded;
+        if (below_roundoff_floor(r, tolerance))
+          break;
+        const double forcing =
+          forcing_terms.next(mode == Linearization::newton && newton > 0,
+                             r,
+                             r_previous);
+        // After a damped step the tangent has changed where points crossed
+        // between plug and sheared branch: a reused hierarchy then missed
+        // its budget every time (measured on the default scene: the same
+        // AMG setups, 374 -> 304 CG iterations when it is rebuilt at once).
+        if (last_lambda < 1)
+          amg.stale = true;
+        const auto r_trial = take_step(mode, mode_of(k + 1), forcing, r, step);
+        if (!r_trial)
+          break;
+        if (!std::isfinite(*r_trial))
+          {
+            summary.diagnosis += "the nonlinear iteration produced a "
+                                 "non-finite residual and was stopped. ";
+            return false;
+          }
+        solution      = evaluation_point;
+        r_previous    = r;
+        r             = *r_trial;
+        last_lambda   = step.step_length;
+        step.residual = r;
+        summary.history.push_back(step);
+        (mode == Linearization::picard ? summary.picard_iterations :
+                                         summary.newton_iterations)++;
+        newton += mode == Linearization::newton;
+        pcout << "    " << step.kind << " eps=" << epsilon << "  |R|/|F|=" << r
+              << "  step=" << step.step_length << "  CG tol=" << forcing
+              << " its=" << step.linear_iterations
+              << (step.safeguarded ?
+                    "  safeguarded points=" + std::to_string(step.safeguarded) :
+                    "")
+              << std::endl;
+      }
+    // Reported at the final state when its matrix is at hand.
+    if (system.ready && !stop.at_roundoff_floor)
+      summary.roundoff_floor = roundoff_floor();
+    summary.newton_iterations_last_stage = newton;
+    summary.final_residual               = r;
+    ++summary.continuation_stages;
+    return r <= tolerance || stop.at_roundoff_floor;
+  }
+
+  // Near the tolerance: is it attainable at all? (cheap: one pass over the
+  // matrix).
+  bool
+  FlowSolver::Implementation::below_roundoff_floor(const double r,
+                                                   const double tolerance)
+  {
+    if (!(r < 100 * tolerance))
+      return false;
+    summary.roundoff_floor = roundoff_floor();
+    if (!(r <= summary.roundoff_floor))
+      return false;
+    pcout << "    |R|/|F| = " << r << " is below the round-off floor "
+          << summary.roundoff_floor << ": converged" << std::endl;
+    stop.at_roundoff_floor = true;
+    return true;
+  }
+
+  // The direction of @p mode and a line search along it; a Newton direction
+  // that reduces nothing is replaced by a Picard one (not a descent
+  // direction: a decreasing flow curve, or far from the solution). Returns
+  // the trial's ||R|| / ||F|| (the trial state in evaluation_point), none if
+  // no direction reduced ||R||: the round-off level of this discretization,
+  // or a genuinely stuck iteration.
+  std::optional<double>
+  FlowSolver::Implementation::take_step(const Linearization mode,
+                                        const Linearization next_mode,
+                                        const double        forcing,
+                                        const double        r,
+                                        NonlinearStep      &step)
+  {
+    step.linear_iterations = solve(forcing);
+    double lambda = 1, r_trial = r;
+    if (!line_search(r, next_mode, lambda, r_trial) &&
+        mode == Linearization::newton)
+      {
+        step.kind = "newton->picard";
+        assemble_system(solution, Linearization::picard, true);
+        step.linear_iterations += solve(forcing);
+        if (!line_search(r, next_mode, lambda, r_trial))
+          {
+            pcout << "    stagnated at |R|/|F| = " << r << std::endl;
+            stop.stagnated = true;
+            return std::nullopt;
+          }
+      }
+    step.step_length = lambda;
+    return r_trial;
+  }
+
+  // The full step u + du is tried first, assembled together with the next
+  // step's matrix (one pass over the cells, one rheology evaluation per
+  // quadrature point): accepted full steps are the rule, so the next step
+  // assembles nothing. It is accepted if ||R|| decreases (Armijo-like,
+  // c = 1e-4). Otherwise:
+  // * on ||R|| (line_search_on_energy false, near the tolerance, or a path
+  //   that reaches a decreasing part of the flow curve): halve lambda until
+  //   ||R|| decreases;
+  // * on the dissipation potential Phi(u) = int psi(|grad u|, p) - f u,
+  //   whose gradient is R (p depends on x only) and which is convex along
+  //   the path where tau_reg(gammadot) increases there: its slope along du
+  //   is phi'(lambda) = R(u + lambda du) . du, free from each trial
+  //   residual. Convexity gives Phi(lambda) <= Phi(0) + lambda phi'(lambda),
+  //   so a step with phi'(lambda) <= 0 decreases Phi. The full step is taken
+  //   if phi'(1) <= 0; else the root of phi' in (0, 1) is bracketed (halving
+  //   from 1, then bisection) and the first trial with phi'(0) / 2 <=
+  //   phi'(lambda) <= 0, or within 20 % of the bracket's upper end, is
+  //   taken. Why: at a regularized plug edge the full Newton step carries
+  //   quadrature points across grad u = 0 (docs/performance.md); ||R|| then
+  //   grows for every lambda past the first crossing and halving stops
+  //   short of it, while Phi, which is ~ tau_y |grad u| there, has its
+  //   minimum along the line where the points sit in the plug. Near the
+  //   tolerance (||R|| < 100 tol) the sign of phi' is round-off: ||R|| only,
+  //   so that stagnation is still detected.
+  // The trial state is left in evaluation_point; returns whether a step
+  // was found.
+  bool
+  FlowSolver::Implementation::line_search(double        r,
+                                          Linearization next_mode,
+                                          double       &lambda,
+                                          double       &r_trial)
+  {
+    lambda         = 1;
+    ghosted_update = system.update;
+    // system.rhs = -R(solution) still (the solve does not change it).
+    const double slope0 = -(system.rhs * system.update);
+    bool         energy = problem.solver.line_search_on_energy && slope0 < 0 &&
+                  r >= 100 * problem.solver.tolerance;
+    const auto trial = [&](double step, bool with_matrix) {
+      current = solution;
+      current.add(step, system.update);
+      evaluation_point = current;
+      const TrialStep along{ghosted_update, step};
+      r_trial =
+        assemble_system(evaluation_point, next_mode, with_matrix, &along) /
+        load_norm;
+      return std::isfinite(r_trial);
+    };
+    const auto accept = [&](bool with_matrix) {
+      system.ready       = with_matrix;
+      system.safeguarded = counts.safeguarded;
+      if (problem.solver.primal_dual_newton)
+        dual.accepted.swap(dual.trial);
+      return true;
+    };
+    // Bracket of the root of phi': lo (phi' <= 0), hi (phi' > 0). Halving
+    // from hi while lo = 0, bisection once lo > 0: at a plug edge phi' is
+    // step-like (it jumps from ~ phi'(0) to ~ +100 |phi'(0)| where the
+    // points cross grad u = 0), which defeats secant steps.
+    double lo = 0, hi = 1;
+    for (unsigned int k = 0; k < 10; ++k)
+      {
+        track_convexity   = energy;
+        const bool finite = trial(lambda, k == 0);
+        // The path to this trial reached a decreasing part of the flow
+        // curve somewhere: no convexity bound, back to ||R||.
+        if (energy && counts.nonconvex > 0)
+          {
+            energy = false;
+            ++summary.energy_fallbacks;
+          }
+        if (finite && (k == 0 || !energy) && r_trial <= (1 - 1e-4 * lambda) * r)
+          return accept(k == 0);
+        if (!energy)
+          {
+            if (k < 9)
+              lambda *= 0.5;
+            continue;
+          }
+        const double slope = finite ? -(system.rhs * system.update) :
+                                      std::numeric_limits<double>::infinity();
+        if (slope <= 0)
+          {
+            // Near the minimizer: the slope has fallen to half, or the
+            // bracket is within 20 % of its upper end.
+            if (k == 0 || slope >= 0.5 * slope0 || hi - lambda <= 0.2 * hi)
+              {
+                summary.energy_steps += k > 0;
+                return accept(k == 0);
+              }
+            lo = lambda;
+          }
+        else
+          hi = lambda;
+        lambda = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
+      }
+    track_convexity = false;
+    if (energy && lo > 0 && trial(lo, false))
+      {
+        lambda = lo; // phi'(lo) < 0: a decrease of Phi
+        ++summary.energy_steps;
+        return accept(false);
+      }
+    return false;
+  }
+
+  // ML checks every key of its parameter list against the full list of
+  // valid ones at each setup (7 % of the default scene's nonlinear solve,
+  // callgrind); the keys here are deal.II's own, so the check is skipped
+  // (a key added here by hand is not checked: spell it as ML does).
+  void
+  FlowSolver::Implementation::initialize_amg(
+    TrilinosWrappers::PreconditionAMG &preconditioner) const
+  {
+    TrilinosWrappers::PreconditionAMG::AdditionalData data;
+    data.elliptic              = true;
+    data.higher_order_elements = fe.degree > 1;
+    data.smoother_sweeps       = 2;
+    data.aggregation_threshold = 0.02;
+    Teuchos::ParameterList              parameters;
+    std::unique_ptr<Epetra_MultiVector> constant_modes;
+    data.set_parameters(parameters, constant_modes, system.matrix);
+    parameters.set("ML validate parameter list", false);
+    preconditioner.initialize(system.matrix, parameters);
+  }
+
+  // CG + algebraic multigrid on the (symmetric positive definite) system to
+  // @p relative_tolerance; a direct solve if CG stalls on a badly
+  // conditioned plug. Cost control, measured as it goes (amg.rate: CG
+  // iterations per decade with a fresh hierarchy; setup cost in CG
+  // iterations):
+  // * the hierarchy is reused across Newton steps while the extra CG
+  //   iterations it costs stay below the price of a new setup; a reused one
+  //   that misses its budget is rebuilt and the solve redone;
+  // * inexact Newton: a solve that has not converged within twice the
+  //   fresh rate is truncated if it reduced the linear residual by half
+  //   (enough for a descent direction of ||R||; intermediate Newton
+  //   tangents can be far worse conditioned than the final one).
+  unsigned int
+  FlowSolver::Implementation::solve(const double relative_tolerance)
+  {
+    TimerOutput::Scope t(*timer, "linear solve");
+    const auto         start    = std::chrono::steady_clock::now();
+    const double       rhs_norm = system.rhs.l2_norm();
+    const double       decades = std::max(1.0, -std::log10(relative_tolerance));
+    const bool         inexact = problem.solver.inexact_newton;
+    const auto         build   = [&] {
+      TimerOutput::Scope t(*timer, "AMG setup");
+      amg.amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
+      initialize_amg(*amg.amg);
+      amg.stale = false;
+      amg.mode  = system.mode;
+      ++summary.amg_setups;
+    };
+    double     last_residual = 0;
+    const auto cg =
+      [&](unsigned int max_steps, unsigned int &steps, bool from_zero) {
+        SolverControl control(max_steps,
+                              relative_tolerance * rhs_norm,
+                              false,
+                              false);
+        if (from_zero)
+          system.update = 0;
+        bool ok = true;
+        try
+          {
+            SolverCG<MPIVector> solver(control);
+            solver.solve(system.matrix, system.update, system.rhs, *amg.amg);
+          }
+        catch (const SolverControl::NoConvergence &)
+          {
+            ok = false;
+          }
+        steps += control.last_step();
+        last_residual = control.last_value();
+        return ok;
+      };
+    // A new hierarchy costs about as much as this many CG steps (measured:
+    // 20-60 on 2D Q2 meshes of 1e3-1e5 DoFs); a constant, not a timing, so
+    // that runs are reproducible and all ranks decide alike.
+    constexpr double setup_in_steps = 20.0;
+    const auto       budget         = [&] {
+      return static_cast<unsigned int>(
+        std::ceil(std::max(10.0, 2 * amg.rate * decades)));
+    };
+
+    // A hierarchy is reused only for the linearization it was built for: the
+    // Newton tangent is a different operator from the Picard secant (soft
+    // along the stress direction where the secant is stiff); the first Newton
+    // step on the Picard hierarchy took 62 CG iterations at tolerance 0.1 on
+    // the default scene's final mesh.
+    bool reused = amg.amg && !amg.stale && amg.mode == system.mode &&
+                  problem.solver.reuse_preconditioner;
+    if (!reused)
+      build();
+    unsigned int iterations = 0;
+    bool         converged  = false;
+    if (reused)
+      {
+        converged =
+          cg(static_cast<unsigned int>(budget() + std::ceil(setup_in_steps)),
+             iterations,
+             true);
+        if (converged && iterations > amg.rate * decades + setup_in_steps)
+          amg.stale = true;
+        if (!converged)
+          {
+            build();
+            reused = false;
+          }
+      }
+    if (!converged)
+      {
+        const unsigned int before = iterations;
+        converged =
+          cg(inexact && amg.rate > 0 ? budget() : 5000, iterations, true);
+        if (converged)
+          amg.rate = (iterations - before) / decades;
+        else if (inexact && amg.rate > 0 && last_residual <= 0.5 * rhs_norm)
+          {
+            converged = true;
+            ++summary.truncated_linear_solves;
+          }
+        else
+          converged = cg(5000, iterations, false);
+      }
+    if (!converged)
+      {
+        SolverControl                  direct_control;
+        TrilinosWrappers::SolverDirect direct(direct_control);
+        system.update = 0;
+        direct.solve(system.matrix, system.update, system.rhs);
+        summary.diagnosis += "CG stalled once; a direct solve was used. ";
+      }
+    system.constraints.distribute(system.update);
+    ++summary.linear_solves;
+    summary.linear_iterations += iterations;
+    summary.linear_solve_time += seconds_since(start);
+    return iterations;
+  }
+
+  // The residual that the exact discrete solution U* would show once
+  // rounded to doubles, relative to ||F||: no iteration can be expected to
+  // get below it. Rounding changes U*_j by d_j, uniform in +-u |U*_j| (u =
+  // 2^-53, variance u^2 U_j^2 / 3), so R changes by K d with K the tangent
+  // at the solution and E||K d||^2 = (u^2/3) sum_ij K_ij^2 U_j^2. It is
+  // large where a plug's viscosity tau_y/epsilon multiplies velocities of
+  // O(u_s) on small cells: per DoF K_ij ~ eta while F_i ~ f h^2, so the
+  // floor grows as 4 per global refinement. Evaluated with the system
+  // matrix (the tangent at the current iterate) and the current iterate.
+  double
+  FlowSolver::Implementation::roundoff_floor() const
+  {
+    const double unit = std::numeric_limits<double>::epsilon() / 2;
+    // Epetra's local rows and columns (deal.II's row iterators copy a row
+    // per entry: minutes on 2.6e5 DoFs).
+    const Epetra_CrsMatrix &A = system.matrix.trilinos_matrix();
+    std::vector<double>     u_column(A.NumMyCols());
+    for (int c = 0; c < A.NumMyCols(); ++c)
+      u_column[c] = solution(TrilinosWrappers::global_index(A.ColMap(), c));
+    double sum = 0;
+    for (int row = 0; row < A.NumMyRows(); ++row)
+      {
+        if (system.constraints.is_constrained(
+              TrilinosWrappers::global_index(A.RowMap(), row)))
+          continue;
+        int     n       = 0;
+        double *values  = nullptr;
+        int    *columns = nullptr;
+        A.ExtractMyRowView(row, n, values, columns);
+        for (int k = 0; k < n; ++k)
+          {
+            const double e = values[k] * u_column[columns[k]];
+            sum += e * e;
+          }
+      }
+    sum = Utilities::MPI::sum(sum, comm);
+    return unit * std::sqrt(sum / 3) / load_norm;
+  }
+
+  // The yardstick for the nonlinear solve (design section 9): one linear
+  // solve of the same size done from scratch, i.e. assemble the Newton
+  // tangent at the solution, build a fresh AMG, CG from zero to
+  // `Linear tolerance`. Nothing of it is kept.
+  void
+  FlowSolver::Implementation::measure_one_linear_solve()
+  {
+    const auto   start = std::chrono::steady_clock::now();
+    const double cpu0  = cpu_seconds();
+    dual.reset         = true; // the plain tangent at the solution
+    assemble_system(solution, Linearization::newton, true);
+    TrilinosWrappers::PreconditionAMG fresh;
+    initialize_amg(fresh);
+    SolverControl control(5000,
+                          problem.solver.linear_tolerance *
+                            system.rhs.l2_norm(),
+                          false,
+                          false);
+    system.update = 0;
+    try
+      {
+        SolverCG<MPIVector> cg(control);
+        cg.solve(system.matrix, system.update, system.rhs, fresh);
+      }
+    catch (const SolverControl::NoConvergence &)
+      {}
+    summary.one_linear_solve_time       = seconds_since(start);
+    summary.one_linear_solve_cpu_time   = cpu_seconds() - cpu0;
+    summary.one_linear_solve_iterations = control.last_step();
+    system.ready                        = false;
+  }
+} // namespace cohflow::continuum
