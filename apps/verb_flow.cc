@@ -1,5 +1,6 @@
-// `cohflow flow scene.prm`: a fully developed continuum flow (inclined
-// plane, vertical chute, inclined channel) with the rheology chosen by name.
+// `cohflow flow scene.prm`: a fully developed continuum flow in a scene
+// chosen by name (continuum/flow_scene.h) with the rheology chosen by name.
+#include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
 
 #include <iostream>
@@ -23,8 +24,8 @@ namespace cohflow::apps
       std::string
       summary() const override
       {
-        return "continuum cohesive mu(I) flow: inclined plane, vertical "
-               "chute, inclined channel";
+        return "continuum cohesive mu(I) flow: " +
+               continuum::scene_name_list(", ");
       }
 
       void

@@ -1,14 +1,21 @@
 // The deal.II solver behind continuum/flow_solver.h: the tutorial steps
 // (step-15/step-57): run() -> make_grid, setup_system, the nonlinear solve
-// {assemble_system, solve} (nonlinear_solver.cc), process_solution,
-// output_results, refine_mesh. What is particular to a scene comes from
-// its FlowScene (flow_scene.h).
+// {assemble_system, solve} (NonlinearSolver, nonlinear_solver.h),
+// process_solution, output_results, refine_mesh. What is particular to a
+// scene comes from its FlowScene (flow_scene.h).
+#include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/function.h>
+#include <deal.II/base/index_set.h>
 #include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/tensor.h>
+#include <deal.II/base/timer.h>
 #include <deal.II/base/utilities.h>
 #include <deal.II/distributed/grid_refinement.h>
 #include <deal.II/distributed/solution_transfer.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
 #include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
@@ -21,18 +28,179 @@
 #include <deal.II/numerics/error_estimator.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <continuum/flow_scene.h>
+#include <continuum/flow_solver.h>
 #include <coupling/output_directory.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
 
-#include "flow_files.h"
-#include "flow_solver_implementation.h"
+#include "flow_curve.h"
+#include "nonlinear_solver.h"
+#include "profile_files.h"
+#include "reporting.h"
 
 namespace cohflow::continuum
 {
+  constexpr int dim = 2;
+
+  /// Primal-dual Newton: the direction iterate w at each quadrature point
+  /// (index active_cell_index * n_q + q) of the accepted state, and the one
+  /// of the last line-search trial.
+  struct DirectionField
+  {
+    std::vector<dealii::Tensor<1, dim>> accepted, trial;
+  };
+
+  // The tutorial steps' state: mesh, finite elements, the linear system,
+  // the scene and its reference, the summary. It is the NonlinearProblem the
+  // nonlinear iteration works on (assemble_system() and the direction field
+  // of primal-dual Newton).
+  class FlowSolver::Implementation : private NonlinearProblem
+  {
+  public:
+    Implementation(const FlowProblem        &problem,
+                   const coupling::Rheology &law,
+                   MPI_Comm                  communicator);
+
+    FlowSummary
+    run(const OutputSettings &output);
+
+    void
+    set_reference(const std::string &name, std::function<double(double)> f)
+    {
+      reference.name     = name;
+      reference.velocity = std::move(f);
+    }
+
+  private:
+    void
+    start_run(const OutputSettings &output);
+    void
+    make_grid();
+    void
+    setup_system();
+    /// The pressure the law sees: the scene's, floored.
+    double
+    pressure(const dealii::Point<dim> &x) const;
+
+    /// Assembles the residual R(u) (rhs = -R) and, if asked, the matrix
+    /// of the request's linearization.
+    AssemblyResult
+    assemble_system(const MPIVector &u, const AssemblyRequest &request);
+    class CellAssembly;
+    struct PointState;
+    /// Sizes the direction field for the mesh; whether it restarted it.
+    bool
+    prepare_direction_field(unsigned int n_q, bool is_trial);
+    void
+    assemble_cell(CellAssembly &a);
+    PointState
+    point_state(CellAssembly &a, unsigned int q);
+    dealii::Tensor<1, dim>
+    direction(const CellAssembly &a, unsigned int q, const PointState &s);
+    double
+    tangent_coefficient(Linearization                 mode,
+                        const PointState             &s,
+                        const dealii::Tensor<1, dim> &w);
+    void
+    add_point(CellAssembly                 &a,
+              unsigned int                  q,
+              const PointState             &s,
+              const dealii::Tensor<1, dim> &w,
+              double                        c) const;
+
+    void
+    solve_with_grid_sequencing();
+    void
+    solve_adaptive_cycle(unsigned int cycle);
+    /// Kelly-flagged cells, or @p everywhere (grid sequencing); the
+    /// solution is interpolated to the new mesh.
+    void
+    refine_mesh(bool everywhere = false);
+    unsigned int
+    n_coarse_levels() const
+    {
+      return std::min(problem.solver.coarse_mesh_levels,
+                      problem.discretization.global_refinements);
+    }
+    void
+    process_solution();
+    void
+    sample_profile();
+    double
+    flux() const;
+    void
+    compare_with_reference();
+    void
+    output_results(unsigned int cycle);
+    void
+    diagnose_result();
+    FlowSummary
+    finish_run(std::chrono::steady_clock::time_point start);
+
+    // NonlinearProblem
+    LinearSystem &
+    linear_system() override
+    {
+      return system;
+    }
+    MPIVector &
+    iterate() override
+    {
+      return solution;
+    }
+    double
+    residual_scale() const override
+    {
+      return load_norm;
+    }
+    void
+    set_regularization(double epsilon) override;
+    AssemblyResult
+    assemble(const MPIVector &u, const AssemblyRequest &request) override
+    {
+      return assemble_system(u, request);
+    }
+    void
+    accept_trial() override;
+
+    MPI_Comm                         comm;
+    const FlowProblem                problem;
+    const coupling::Rheology        &law;
+    const std::unique_ptr<FlowScene> scene;
+    const FlowDomain                 domain;
+    /// The pressure floor: a fraction of the scene's largest pressure.
+    const double                         p_max, p_min;
+    dealii::ConditionalOStream           pcout;
+    std::unique_ptr<dealii::TimerOutput> timer;
+    OutputSettings                       output;
+
+    dealii::parallel::distributed::Triangulation<dim> triangulation;
+    dealii::FE_Q<dim>                                 fe;
+    dealii::DoFHandler<dim>                           dof_handler;
+    dealii::IndexSet                 locally_owned, locally_relevant;
+    LinearSystem                     system;
+    MPIVector                        solution;      ///< ghosted
+    double                           load_norm = 1; ///< ||F||
+    DirectionField                   dual;
+    AssemblyCounts                   counts; ///< of the last assembly
+    DecreasingRates                  decreasing_rates;
+    double                           epsilon = 0;
+    std::unique_ptr<NonlinearSolver> nonlinear;
+
+    SceneReference                              reference;
+    FlowSummary                                 summary;
+    std::vector<std::pair<double, std::string>> pvd_records;
+  };
+
   using namespace dealii;
 
   namespace
@@ -204,18 +372,17 @@ namespace cohflow::continuum
                                                locally_relevant);
     system.matrix.reinit(locally_owned, locally_owned, dsp, comm);
     solution.reinit(locally_owned, locally_relevant, comm);
-    evaluation_point.reinit(locally_owned, locally_relevant, comm);
-    ghosted_update.reinit(locally_owned, locally_relevant, comm);
     dual = DirectionField();
-    current.reinit(locally_owned, comm);
     system.update.reinit(locally_owned, comm);
     system.rhs.reinit(locally_owned, comm);
-    amg.amg.reset();
-    system.ready = false;
+    system.higher_order_elements = fe.degree > 1;
+    nonlinear->reinit(locally_owned, locally_relevant, comm);
 
     // ||F||: the residual at u = 0 is minus the load vector.
-    MPIVector zero(locally_owned, locally_relevant, comm);
-    load_norm = assemble_system(zero, Linearization::picard, false);
+    MPIVector       zero(locally_owned, locally_relevant, comm);
+    AssemblyRequest load;
+    load.restart_direction = true;
+    load_norm              = assemble_system(zero, load).residual;
     if (!(load_norm > 0))
       load_norm = 1;
   }
@@ -225,12 +392,10 @@ namespace cohflow::continuum
   class FlowSolver::Implementation::CellAssembly
   {
   public:
-    CellAssembly(const FE_Q<dim> &fe,
-                 const MPIVector &u,
-                 Linearization    mode,
-                 bool             with_matrix,
-                 const TrialStep *trial,
-                 const double     body_force)
+    CellAssembly(const FE_Q<dim>       &fe,
+                 const MPIVector       &u,
+                 const AssemblyRequest &request,
+                 const double           body_force)
       // degree + 2 points per direction. degree + 1 (as step-15) was
       // tried: 6-22 % fewer instructions, the same nonlinear / linear
       // ratio, but the periodic strip at 263 425 DoFs then stagnated at
@@ -243,9 +408,10 @@ namespace cohflow::continuum
       , dofs_per_cell(fe.n_dofs_per_cell())
       , n_q(quadrature.size())
       , u(u)
-      , mode(mode)
-      , with_matrix(with_matrix)
-      , trial(trial)
+      , mode(request.mode)
+      , with_matrix(request.with_matrix)
+      , trial(request.trial)
+      , track_convexity(request.track_convexity)
       , body_force(body_force)
       , matrix(dofs_per_cell, dofs_per_cell)
       , rhs(dofs_per_cell)
@@ -266,7 +432,11 @@ namespace cohflow::continuum
     const Linearization mode;
     const bool          with_matrix;
     const TrialStep    *trial;
+    const bool          track_convexity;
     const double        body_force;
+    /// Restart the direction iterate at m (a plain Newton tangent).
+    bool restart_direction = false;
+
 
     DoFHandler<dim>::active_cell_iterator cell;
     FullMatrix<double>                    matrix;
@@ -311,21 +481,17 @@ namespace cohflow::continuum
   // channel's third Kelly cycle); w is kept in the unit ball (|m| < 1), so
   // the rank-two term cannot cancel the stiffness along a gradient that has
   // jumped away from the direction the stress had.
-  double
-  FlowSolver::Implementation::assemble_system(const MPIVector &u,
-                                              Linearization    mode,
-                                              bool             with_matrix,
-                                              const TrialStep *trial)
+  AssemblyResult
+  FlowSolver::Implementation::assemble_system(const MPIVector       &u,
+                                              const AssemblyRequest &request)
   {
-    CellAssembly       a(fe, u, mode, with_matrix, trial, scene->body_force());
+    CellAssembly       a(fe, u, request, scene->body_force());
     TimerOutput::Scope t(*timer, "assembly");
-    system.ready = false;
-    prepare_direction_field(a.n_q, trial != nullptr);
-    if (with_matrix)
-      {
-        system.matrix = 0;
-        system.mode   = mode;
-      }
+    a.restart_direction =
+      prepare_direction_field(a.n_q, request.trial != nullptr) ||
+      request.restart_direction;
+    if (request.with_matrix)
+      system.matrix = 0;
     system.rhs = 0;
     counts     = AssemblyCounts();
     for (const auto &cell : dof_handler.active_cell_iterators())
@@ -334,30 +500,30 @@ namespace cohflow::continuum
           a.cell = cell;
           assemble_cell(a);
         }
-    if (with_matrix)
+    if (request.with_matrix)
       system.matrix.compress(VectorOperation::add);
     system.rhs.compress(VectorOperation::add);
     counts.safeguarded = Utilities::MPI::sum(counts.safeguarded, comm);
     counts.clamped     = Utilities::MPI::sum(counts.clamped, comm);
     counts.nonconvex   = Utilities::MPI::sum(counts.nonconvex, comm);
-    return system.rhs.l2_norm();
+    return {system.rhs.l2_norm(), counts};
   }
 
-  // One w per quadrature point of the mesh, and room for a trial's.
-  void
+  // One w per quadrature point of the mesh (restarted when the mesh
+  // changed), and room for a trial's.
+  bool
   FlowSolver::Implementation::prepare_direction_field(const unsigned int n_q,
                                                       const bool is_trial)
   {
     if (!problem.solver.primal_dual_newton)
-      return;
+      return false;
     const std::size_t n_points = triangulation.n_active_cells() * n_q;
-    if (dual.accepted.size() != n_points)
-      {
-        dual.accepted.assign(n_points, Tensor<1, dim>());
-        dual.reset = true;
-      }
+    const bool        restart  = dual.accepted.size() != n_points;
+    if (restart)
+      dual.accepted.assign(n_points, Tensor<1, dim>());
     if (is_trial)
       dual.trial.resize(n_points);
+    return restart;
   }
 
   void
@@ -413,7 +579,7 @@ namespace cohflow::continuum
     s.grad0 = a.trial ? s.grad_u - a.trial->lambda * s.grad_du : s.grad_u;
     // |grad u| along the segment from the accepted state is convex in
     // lambda: its largest value is at an end.
-    if (a.trial && track_convexity &&
+    if (a.trial && a.track_convexity &&
         (s.v.dstress_drate < 0 ||
          std::max(s.gd, s.grad0.norm()) >= decreasing_rates.at(s.p)))
       ++counts.nonconvex;
@@ -433,7 +599,7 @@ namespace cohflow::continuum
     const std::size_t index = a.cell->active_cell_index() * a.n_q + q;
     if (!a.trial)
       {
-        if (dual.reset)
+        if (a.restart_direction)
           dual.accepted[index] = s.m;
         return dual.accepted[index];
       }
@@ -532,10 +698,18 @@ namespace cohflow::continuum
       }
   }
 
-  double
-  FlowSolver::Implementation::residual(const MPIVector &u)
+  void
+  FlowSolver::Implementation::set_regularization(const double eps)
   {
-    return assemble_system(u, Linearization::picard, false) / load_norm;
+    epsilon = eps;
+    decreasing_rates.tabulate(law, epsilon, p_min, p_max);
+  }
+
+  void
+  FlowSolver::Implementation::accept_trial()
+  {
+    if (problem.solver.primal_dual_newton)
+      dual.accepted.swap(dual.trial);
   }
 
   void
@@ -773,6 +947,11 @@ namespace cohflow::continuum
     summary.n_ranks   = Utilities::MPI::n_mpi_processes(comm);
     summary.epsilon   = problem.solver.regularization;
     summary.diagnosis = diagnose_before_solving(law, reference.profile);
+    NonlinearProblem &discrete = *this;
+    nonlinear =
+      std::make_unique<NonlinearSolver>(problem.solver,
+                                        discrete,
+                                        IterationLog{summary, pcout, *timer});
   }
 
   // Grid sequencing: Newton from a cold start needs many damped steps
@@ -787,15 +966,16 @@ namespace cohflow::continuum
     const double cpu0             = cpu_seconds();
     const double coarse_tolerance = std::max(s.tolerance, 1e-3);
     summary.converged =
-      solve_with_continuation(s.picard_iterations,
-                              n_coarse_levels() > 0 ? coarse_tolerance :
-                                                      s.tolerance);
+      nonlinear->solve_with_continuation(s.picard_iterations,
+                                         n_coarse_levels() > 0 ?
+                                           coarse_tolerance :
+                                           s.tolerance);
     for (unsigned int level = 1; level <= n_coarse_levels(); ++level)
       {
         refine_mesh(true);
         pcout << "  finer mesh: " << dof_handler.n_dofs() << " DoFs"
               << std::endl;
-        summary.converged = solve_with_continuation(
+        summary.converged = nonlinear->solve_with_continuation(
           0, level == n_coarse_levels() ? s.tolerance : coarse_tolerance);
       }
     summary.final_nonlinear_solve_time     = seconds_since(solve0);
@@ -815,7 +995,8 @@ namespace cohflow::continuum
           << std::endl;
     const auto   cycle0 = std::chrono::steady_clock::now();
     const double cpu0   = cpu_seconds();
-    summary.converged   = solve_with_continuation(0, problem.solver.tolerance);
+    summary.converged =
+      nonlinear->solve_with_continuation(0, problem.solver.tolerance);
     summary.final_nonlinear_solve_time     = seconds_since(cycle0);
     summary.final_nonlinear_solve_cpu_time = cpu_seconds() - cpu0;
     summary.nonlinear_solve_time += summary.final_nonlinear_solve_time;
@@ -890,7 +1071,7 @@ namespace cohflow::continuum
          ++cycle)
       solve_adaptive_cycle(cycle);
     summary.ic_clamped_points = counts.clamped;
-    measure_one_linear_solve();
+    nonlinear->measure_one_linear_solve();
     diagnose_result();
     return finish_run(start);
   }

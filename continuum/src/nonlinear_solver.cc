@@ -1,19 +1,20 @@
-// FlowSolver's nonlinear iteration (design §5, ASPECT's approach): Picard
-// steps, then Newton with a line search and a positive-definite safeguard
-// on the tangent (assemble_system(), flow_solver.cc), continuation in the
-// regularization epsilon when the target fails, and the linear solves (CG
-// with a reused algebraic multigrid, inexact Newton).
+// The nonlinear iteration (nonlinear_solver.h). The tangent and its
+// safeguard are assembled by the problem (FlowSolver's assemble_system(),
+// flow_solver.cc).
+#include "nonlinear_solver.h"
+
 #include <deal.II/lac/solver_cg.h>
 #include <deal.II/lac/trilinos_index_access.h>
 #include <deal.II/lac/trilinos_solver.h>
 
 #include <Epetra_MultiVector.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <optional>
 
-#include "flow_solver_implementation.h"
+#include "reporting.h"
 
 namespace cohflow::continuum
 {
@@ -61,6 +62,40 @@ namespace cohflow::continuum
     };
   } // namespace
 
+  NonlinearSolver::NonlinearSolver(const NonlinearSolverSettings &settings,
+                                   NonlinearProblem              &problem,
+                                   const IterationLog            &log)
+    : settings(settings)
+    , problem(problem)
+    , system(problem.linear_system())
+    , solution(problem.iterate())
+    , log(log)
+  {}
+
+  void
+  NonlinearSolver::reinit(const IndexSet &locally_owned,
+                          const IndexSet &locally_relevant,
+                          MPI_Comm        communicator)
+  {
+    comm = communicator;
+    current.reinit(locally_owned, comm);
+    evaluation_point.reinit(locally_owned, locally_relevant, comm);
+    ghosted_update.reinit(locally_owned, locally_relevant, comm);
+    amg.reset();
+    matrix_ready = false;
+  }
+
+  double
+  NonlinearSolver::assemble(const MPIVector &u, const AssemblyRequest &request)
+  {
+    matrix_ready = false;
+    if (request.with_matrix)
+      matrix_mode = request.mode;
+    const AssemblyResult result = problem.assemble(u, request);
+    counts                      = result.counts;
+    return result.residual / problem.residual_scale();
+  }
+
   // The target epsilon first (from the current solution, after Picard
   // steps); only if Newton fails there, back to that start (the last
   // converged state: the previous cycle's or the coarser mesh's solution,
@@ -76,10 +111,10 @@ namespace cohflow::continuum
   // needs ~130 (measured, docs/performance.md). A cap of 25 turned them into
   // ladder runs.
   bool
-  FlowSolver::Implementation::solve_with_continuation(unsigned int picard_steps,
-                                                      double       tolerance)
+  NonlinearSolver::solve_with_continuation(unsigned int picard_steps,
+                                           double       tolerance)
   {
-    const auto  &s      = problem.solver;
+    const auto  &s      = settings;
     const double target = s.regularization;
     MPIVector    start  = solution;
     if (s.adaptive_continuation || s.continuation_steps == 0)
@@ -97,22 +132,23 @@ namespace cohflow::continuum
         // ladder (round-off in the plug's stiff system, growing with the
         // DoFs, is the likely cause). Keep the state, report
         // non-convergence.
-        if (stop.stagnated &&
-            summary.final_residual <= std::max(tolerance, 1e-6))
+        if (stagnated &&
+            log.summary.final_residual <= std::max(tolerance, 1e-6))
           {
-            pcout << "    stagnated at eps=" << target
-                  << " below the ladder's tolerance: no continuation"
-                  << std::endl;
-            summary.diagnosis +=
+            log.pcout << "    stagnated at eps=" << target
+                      << " below the ladder's tolerance: no continuation"
+                      << std::endl;
+            log.summary.diagnosis +=
               "Newton stagnated at |R|/|F| = " +
-              format_number(summary.final_residual) +
+              format_number(log.summary.final_residual) +
               " below the continuation's stage tolerance, where no Newton or "
               "Picard direction reduces it (a floor of this discretization, "
               "not a divergence). ";
             return false;
           }
-        pcout << "    no convergence at eps=" << target
-              << ": continuation in epsilon from the start state" << std::endl;
+        log.pcout << "    no convergence at eps=" << target
+                  << ": continuation in epsilon from the start state"
+                  << std::endl;
         solution = start;
       }
     bool ok = false;
@@ -131,20 +167,22 @@ namespace cohflow::continuum
   // with a line search (line_search()) and inexact linear solves
   // (ForcingTerms), at the current epsilon.
   bool
-  FlowSolver::Implementation::nonlinear_solve(unsigned int picard_steps,
-                                              double       tolerance,
-                                              unsigned int max_newton_steps)
+  NonlinearSolver::nonlinear_solve(unsigned int picard_steps,
+                                   double       tolerance,
+                                   unsigned int max_newton_steps)
   {
-    TimerOutput::Scope t(*timer, "nonlinear solve");
-    decreasing_rates.tabulate(law, epsilon, p_min, p_max);
+    TimerOutput::Scope t(log.timer, "nonlinear solve");
+    problem.set_regularization(epsilon);
     const auto mode_of = [&](unsigned int k) {
       return k < picard_steps ? Linearization::picard : Linearization::newton;
     };
     // One pass: the residual and the first step's matrix (a plain Newton
     // tangent: the direction iterate starts from the state).
-    dual.reset = true;
-    double r   = assemble_system(solution, mode_of(0), true) / load_norm;
-    dual.reset = false;
+    AssemblyRequest first;
+    first.mode              = mode_of(0);
+    first.with_matrix       = true;
+    first.restart_direction = true;
+    double r                = assemble(solution, first);
     // A start worse than u = 0 (||R|| > ||F||) gets one Picard step first
     // (its matrix is assembled again below). Grid sequencing hands over such
     // starts where the coarse mesh cannot place a plug edge or a corner
@@ -158,26 +196,27 @@ namespace cohflow::continuum
     // scene, 10 -> 7 on the channel at 7.4e4 DoFs.
     if (picard_steps == 0 && r > 1)
       picard_steps = 1;
-    system.ready                 = true;
-    system.safeguarded           = counts.safeguarded;
+    matrix_ready                 = true;
+    matrix_safeguarded           = counts.safeguarded;
     const unsigned int max_steps = picard_steps + max_newton_steps;
-    ForcingTerms       forcing_terms(problem.solver, tolerance);
+    ForcingTerms       forcing_terms(settings, tolerance);
     double             r_previous = r, last_lambda = 1;
-    unsigned int       newton = 0;
-    stop                      = StopReason();
-    summary.roundoff_floor    = 0; // of this mesh and stage only
+    unsigned int       newton  = 0;
+    stagnated                  = false;
+    at_roundoff_floor          = false;
+    log.summary.roundoff_floor = 0; // of this mesh and stage only
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
       {
         const auto    mode = mode_of(k);
         NonlinearStep step;
         step.kind    = mode == Linearization::picard ? "picard" : "newton";
         step.epsilon = epsilon;
-        if (!system.ready || system.mode != mode)
+        if (!matrix_ready || matrix_mode != mode)
           {
-            assemble_system(solution, mode, true);
-            system.safeguarded = counts.safeguarded;
+            assemble(solution, {mode, true});
+            matrix_safeguarded = counts.safeguarded;
           }
-        step.safeguarded = system.safeguarded;
+        step.safeguarded = matrix_safeguarded;
         if (below_roundoff_floor(r, tolerance))
           break;
         const double forcing =
@@ -189,14 +228,14 @@ namespace cohflow::continuum
         // its budget every time (measured on the default scene: the same
         // AMG setups, 374 -> 304 CG iterations when it is rebuilt at once).
         if (last_lambda < 1)
-          amg.stale = true;
+          amg_stale = true;
         const auto r_trial = take_step(mode, mode_of(k + 1), forcing, r, step);
         if (!r_trial)
           break;
         if (!std::isfinite(*r_trial))
           {
-            summary.diagnosis += "the nonlinear iteration produced a "
-                                 "non-finite residual and was stopped. ";
+            log.summary.diagnosis += "the nonlinear iteration produced a "
+                                     "non-finite residual and was stopped. ";
             return false;
           }
         solution      = evaluation_point;
@@ -204,41 +243,40 @@ namespace cohflow::continuum
         r             = *r_trial;
         last_lambda   = step.step_length;
         step.residual = r;
-        summary.history.push_back(step);
-        (mode == Linearization::picard ? summary.picard_iterations :
-                                         summary.newton_iterations)++;
+        log.summary.history.push_back(step);
+        (mode == Linearization::picard ? log.summary.picard_iterations :
+                                         log.summary.newton_iterations)++;
         newton += mode == Linearization::newton;
-        pcout << "    " << step.kind << " eps=" << epsilon << "  |R|/|F|=" << r
-              << "  step=" << step.step_length << "  CG tol=" << forcing
-              << " its=" << step.linear_iterations
-              << (step.safeguarded ?
-                    "  safeguarded points=" + std::to_string(step.safeguarded) :
-                    "")
-              << std::endl;
+        log.pcout << "    " << step.kind << " eps=" << epsilon
+                  << "  |R|/|F|=" << r << "  step=" << step.step_length
+                  << "  CG tol=" << forcing << " its=" << step.linear_iterations
+                  << (step.safeguarded ? "  safeguarded points=" +
+                                           std::to_string(step.safeguarded) :
+                                         "")
+                  << std::endl;
       }
     // Reported at the final state when its matrix is at hand.
-    if (system.ready && !stop.at_roundoff_floor)
-      summary.roundoff_floor = roundoff_floor();
-    summary.newton_iterations_last_stage = newton;
-    summary.final_residual               = r;
-    ++summary.continuation_stages;
-    return r <= tolerance || stop.at_roundoff_floor;
+    if (matrix_ready && !at_roundoff_floor)
+      log.summary.roundoff_floor = roundoff_floor();
+    log.summary.newton_iterations_last_stage = newton;
+    log.summary.final_residual               = r;
+    ++log.summary.continuation_stages;
+    return r <= tolerance || at_roundoff_floor;
   }
 
   // Near the tolerance: is it attainable at all? (cheap: one pass over the
   // matrix).
   bool
-  FlowSolver::Implementation::below_roundoff_floor(const double r,
-                                                   const double tolerance)
+  NonlinearSolver::below_roundoff_floor(const double r, const double tolerance)
   {
     if (!(r < 100 * tolerance))
       return false;
-    summary.roundoff_floor = roundoff_floor();
-    if (!(r <= summary.roundoff_floor))
+    log.summary.roundoff_floor = roundoff_floor();
+    if (!(r <= log.summary.roundoff_floor))
       return false;
-    pcout << "    |R|/|F| = " << r << " is below the round-off floor "
-          << summary.roundoff_floor << ": converged" << std::endl;
-    stop.at_roundoff_floor = true;
+    log.pcout << "    |R|/|F| = " << r << " is below the round-off floor "
+              << log.summary.roundoff_floor << ": converged" << std::endl;
+    at_roundoff_floor = true;
     return true;
   }
 
@@ -249,11 +287,11 @@ namespace cohflow::continuum
   // no direction reduced ||R||: the round-off level of this discretization,
   // or a genuinely stuck iteration.
   std::optional<double>
-  FlowSolver::Implementation::take_step(const Linearization mode,
-                                        const Linearization next_mode,
-                                        const double        forcing,
-                                        const double        r,
-                                        NonlinearStep      &step)
+  NonlinearSolver::take_step(const Linearization mode,
+                             const Linearization next_mode,
+                             const double        forcing,
+                             const double        r,
+                             NonlinearStep      &step)
   {
     step.linear_iterations = solve(forcing);
     double lambda = 1, r_trial = r;
@@ -261,12 +299,12 @@ namespace cohflow::continuum
         mode == Linearization::newton)
       {
         step.kind = "newton->picard";
-        assemble_system(solution, Linearization::picard, true);
+        assemble(solution, {Linearization::picard, true});
         step.linear_iterations += solve(forcing);
         if (!line_search(r, next_mode, lambda, r_trial))
           {
-            pcout << "    stagnated at |R|/|F| = " << r << std::endl;
-            stop.stagnated = true;
+            log.pcout << "    stagnated at |R|/|F| = " << r << std::endl;
+            stagnated = true;
             return std::nullopt;
           }
       }
@@ -301,32 +339,30 @@ namespace cohflow::continuum
   // The trial state is left in evaluation_point; returns whether a step
   // was found.
   bool
-  FlowSolver::Implementation::line_search(double        r,
-                                          Linearization next_mode,
-                                          double       &lambda,
-                                          double       &r_trial)
+  NonlinearSolver::line_search(double        r,
+                               Linearization next_mode,
+                               double       &lambda,
+                               double       &r_trial)
   {
     lambda         = 1;
     ghosted_update = system.update;
     // system.rhs = -R(solution) still (the solve does not change it).
     const double slope0 = -(system.rhs * system.update);
-    bool         energy = problem.solver.line_search_on_energy && slope0 < 0 &&
-                  r >= 100 * problem.solver.tolerance;
-    const auto trial = [&](double step, bool with_matrix) {
+    bool         energy = settings.line_search_on_energy && slope0 < 0 &&
+                  r >= 100 * settings.tolerance;
+    const auto trial = [&](double step, bool with_matrix, bool track) {
       current = solution;
       current.add(step, system.update);
       evaluation_point = current;
       const TrialStep along{ghosted_update, step};
-      r_trial =
-        assemble_system(evaluation_point, next_mode, with_matrix, &along) /
-        load_norm;
+      r_trial = assemble(evaluation_point,
+                         {next_mode, with_matrix, false, &along, track});
       return std::isfinite(r_trial);
     };
     const auto accept = [&](bool with_matrix) {
-      system.ready       = with_matrix;
-      system.safeguarded = counts.safeguarded;
-      if (problem.solver.primal_dual_newton)
-        dual.accepted.swap(dual.trial);
+      matrix_ready       = with_matrix;
+      matrix_safeguarded = counts.safeguarded;
+      problem.accept_trial();
       return true;
     };
     // Bracket of the root of phi': lo (phi' <= 0), hi (phi' > 0). Halving
@@ -336,14 +372,13 @@ namespace cohflow::continuum
     double lo = 0, hi = 1;
     for (unsigned int k = 0; k < 10; ++k)
       {
-        track_convexity   = energy;
-        const bool finite = trial(lambda, k == 0);
+        const bool finite = trial(lambda, k == 0, energy);
         // The path to this trial reached a decreasing part of the flow
         // curve somewhere: no convexity bound, back to ||R||.
         if (energy && counts.nonconvex > 0)
           {
             energy = false;
-            ++summary.energy_fallbacks;
+            ++log.summary.energy_fallbacks;
           }
         if (finite && (k == 0 || !energy) && r_trial <= (1 - 1e-4 * lambda) * r)
           return accept(k == 0);
@@ -361,7 +396,7 @@ namespace cohflow::continuum
             // bracket is within 20 % of its upper end.
             if (k == 0 || slope >= 0.5 * slope0 || hi - lambda <= 0.2 * hi)
               {
-                summary.energy_steps += k > 0;
+                log.summary.energy_steps += k > 0;
                 return accept(k == 0);
               }
             lo = lambda;
@@ -370,11 +405,10 @@ namespace cohflow::continuum
           hi = lambda;
         lambda = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
       }
-    track_convexity = false;
-    if (energy && lo > 0 && trial(lo, false))
+    if (energy && lo > 0 && trial(lo, false, false))
       {
         lambda = lo; // phi'(lo) < 0: a decrease of Phi
-        ++summary.energy_steps;
+        ++log.summary.energy_steps;
         return accept(false);
       }
     return false;
@@ -385,12 +419,12 @@ namespace cohflow::continuum
   // callgrind); the keys here are deal.II's own, so the check is skipped
   // (a key added here by hand is not checked: spell it as ML does).
   void
-  FlowSolver::Implementation::initialize_amg(
+  NonlinearSolver::initialize_amg(
     TrilinosWrappers::PreconditionAMG &preconditioner) const
   {
     TrilinosWrappers::PreconditionAMG::AdditionalData data;
     data.elliptic              = true;
-    data.higher_order_elements = fe.degree > 1;
+    data.higher_order_elements = system.higher_order_elements;
     data.smoother_sweeps       = 2;
     data.aggregation_threshold = 0.02;
     Teuchos::ParameterList              parameters;
@@ -402,7 +436,7 @@ namespace cohflow::continuum
 
   // CG + algebraic multigrid on the (symmetric positive definite) system to
   // @p relative_tolerance; a direct solve if CG stalls on a badly
-  // conditioned plug. Cost control, measured as it goes (amg.rate: CG
+  // conditioned plug. Cost control, measured as it goes (amg_rate: CG
   // iterations per decade with a fresh hierarchy; setup cost in CG
   // iterations):
   // * the hierarchy is reused across Newton steps while the extra CG
@@ -413,20 +447,20 @@ namespace cohflow::continuum
   //   (enough for a descent direction of ||R||; intermediate Newton
   //   tangents can be far worse conditioned than the final one).
   unsigned int
-  FlowSolver::Implementation::solve(const double relative_tolerance)
+  NonlinearSolver::solve(const double relative_tolerance)
   {
-    TimerOutput::Scope t(*timer, "linear solve");
+    TimerOutput::Scope t(log.timer, "linear solve");
     const auto         start    = std::chrono::steady_clock::now();
     const double       rhs_norm = system.rhs.l2_norm();
     const double       decades = std::max(1.0, -std::log10(relative_tolerance));
-    const bool         inexact = problem.solver.inexact_newton;
+    const bool         inexact = settings.inexact_newton;
     const auto         build   = [&] {
-      TimerOutput::Scope t(*timer, "AMG setup");
-      amg.amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
-      initialize_amg(*amg.amg);
-      amg.stale = false;
-      amg.mode  = system.mode;
-      ++summary.amg_setups;
+      TimerOutput::Scope t(log.timer, "AMG setup");
+      amg = std::make_unique<TrilinosWrappers::PreconditionAMG>();
+      initialize_amg(*amg);
+      amg_stale = false;
+      amg_mode  = matrix_mode;
+      ++log.summary.amg_setups;
     };
     double     last_residual = 0;
     const auto cg =
@@ -441,7 +475,7 @@ namespace cohflow::continuum
         try
           {
             SolverCG<MPIVector> solver(control);
-            solver.solve(system.matrix, system.update, system.rhs, *amg.amg);
+            solver.solve(system.matrix, system.update, system.rhs, *amg);
           }
         catch (const SolverControl::NoConvergence &)
           {
@@ -457,7 +491,7 @@ namespace cohflow::continuum
     constexpr double setup_in_steps = 20.0;
     const auto       budget         = [&] {
       return static_cast<unsigned int>(
-        std::ceil(std::max(10.0, 2 * amg.rate * decades)));
+        std::ceil(std::max(10.0, 2 * amg_rate * decades)));
     };
 
     // A hierarchy is reused only for the linearization it was built for: the
@@ -465,8 +499,8 @@ namespace cohflow::continuum
     // along the stress direction where the secant is stiff); the first Newton
     // step on the Picard hierarchy took 62 CG iterations at tolerance 0.1 on
     // the default scene's final mesh.
-    bool reused = amg.amg && !amg.stale && amg.mode == system.mode &&
-                  problem.solver.reuse_preconditioner;
+    bool reused = amg && !amg_stale && amg_mode == matrix_mode &&
+                  settings.reuse_preconditioner;
     if (!reused)
       build();
     unsigned int iterations = 0;
@@ -477,8 +511,8 @@ namespace cohflow::continuum
           cg(static_cast<unsigned int>(budget() + std::ceil(setup_in_steps)),
              iterations,
              true);
-        if (converged && iterations > amg.rate * decades + setup_in_steps)
-          amg.stale = true;
+        if (converged && iterations > amg_rate * decades + setup_in_steps)
+          amg_stale = true;
         if (!converged)
           {
             build();
@@ -489,13 +523,13 @@ namespace cohflow::continuum
       {
         const unsigned int before = iterations;
         converged =
-          cg(inexact && amg.rate > 0 ? budget() : 5000, iterations, true);
+          cg(inexact && amg_rate > 0 ? budget() : 5000, iterations, true);
         if (converged)
-          amg.rate = (iterations - before) / decades;
-        else if (inexact && amg.rate > 0 && last_residual <= 0.5 * rhs_norm)
+          amg_rate = (iterations - before) / decades;
+        else if (inexact && amg_rate > 0 && last_residual <= 0.5 * rhs_norm)
           {
             converged = true;
-            ++summary.truncated_linear_solves;
+            ++log.summary.truncated_linear_solves;
           }
         else
           converged = cg(5000, iterations, false);
@@ -506,12 +540,12 @@ namespace cohflow::continuum
         TrilinosWrappers::SolverDirect direct(direct_control);
         system.update = 0;
         direct.solve(system.matrix, system.update, system.rhs);
-        summary.diagnosis += "CG stalled once; a direct solve was used. ";
+        log.summary.diagnosis += "CG stalled once; a direct solve was used. ";
       }
     system.constraints.distribute(system.update);
-    ++summary.linear_solves;
-    summary.linear_iterations += iterations;
-    summary.linear_solve_time += seconds_since(start);
+    ++log.summary.linear_solves;
+    log.summary.linear_iterations += iterations;
+    log.summary.linear_solve_time += seconds_since(start);
     return iterations;
   }
 
@@ -525,7 +559,7 @@ namespace cohflow::continuum
   // floor grows as 4 per global refinement. Evaluated with the system
   // matrix (the tangent at the current iterate) and the current iterate.
   double
-  FlowSolver::Implementation::roundoff_floor() const
+  NonlinearSolver::roundoff_floor() const
   {
     const double unit = std::numeric_limits<double>::epsilon() / 2;
     // Epetra's local rows and columns (deal.II's row iterators copy a row
@@ -551,7 +585,7 @@ namespace cohflow::continuum
           }
       }
     sum = Utilities::MPI::sum(sum, comm);
-    return unit * std::sqrt(sum / 3) / load_norm;
+    return unit * std::sqrt(sum / 3) / problem.residual_scale();
   }
 
   // The yardstick for the nonlinear solve (design section 9): one linear
@@ -559,17 +593,19 @@ namespace cohflow::continuum
   // tangent at the solution, build a fresh AMG, CG from zero to
   // `Linear tolerance`. Nothing of it is kept.
   void
-  FlowSolver::Implementation::measure_one_linear_solve()
+  NonlinearSolver::measure_one_linear_solve()
   {
-    const auto   start = std::chrono::steady_clock::now();
-    const double cpu0  = cpu_seconds();
-    dual.reset         = true; // the plain tangent at the solution
-    assemble_system(solution, Linearization::newton, true);
+    const auto      start = std::chrono::steady_clock::now();
+    const double    cpu0  = cpu_seconds();
+    AssemblyRequest tangent; // the plain tangent at the solution
+    tangent.mode              = Linearization::newton;
+    tangent.with_matrix       = true;
+    tangent.restart_direction = true;
+    assemble(solution, tangent);
     TrilinosWrappers::PreconditionAMG fresh;
     initialize_amg(fresh);
     SolverControl control(5000,
-                          problem.solver.linear_tolerance *
-                            system.rhs.l2_norm(),
+                          settings.linear_tolerance * system.rhs.l2_norm(),
                           false,
                           false);
     system.update = 0;
@@ -580,9 +616,9 @@ namespace cohflow::continuum
       }
     catch (const SolverControl::NoConvergence &)
       {}
-    summary.one_linear_solve_time       = seconds_since(start);
-    summary.one_linear_solve_cpu_time   = cpu_seconds() - cpu0;
-    summary.one_linear_solve_iterations = control.last_step();
-    system.ready                        = false;
+    log.summary.one_linear_solve_time       = seconds_since(start);
+    log.summary.one_linear_solve_cpu_time   = cpu_seconds() - cpu0;
+    log.summary.one_linear_solve_iterations = control.last_step();
+    matrix_ready                            = false;
   }
 } // namespace cohflow::continuum
