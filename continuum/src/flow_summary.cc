@@ -1,38 +1,11 @@
-// Scene names and the summary formats: plain C++, no deal.II (cheap TU).
-#include <continuum/shear_flow.h>
+// The summary's formats: plain C++, no deal.II (cheap TU).
+#include <continuum/flow_summary.h>
 
 #include <iomanip>
 #include <sstream>
-#include <stdexcept>
 
 namespace cohflow::continuum
 {
-  std::string
-  scene_name(Scene scene)
-  {
-    switch (scene)
-      {
-        case Scene::inclined_plane:
-          return "inclined plane";
-        case Scene::vertical_chute:
-          return "vertical chute";
-        case Scene::inclined_channel:
-          return "inclined channel";
-      }
-    return "";
-  }
-
-  Scene
-  scene_from_name(const std::string &name)
-  {
-    for (Scene s : {Scene::inclined_plane,
-                    Scene::vertical_chute,
-                    Scene::inclined_channel})
-      if (scene_name(s) == name)
-        return s;
-    throw std::invalid_argument("unknown scene '" + name + "'");
-  }
-
   namespace
   {
     std::string
@@ -52,7 +25,7 @@ namespace cohflow::continuum
     std::ostringstream out;
     out << std::setprecision(10);
     out << "{\n"
-        << "  \"scene\": " << quoted(scene_name(scene)) << ",\n"
+        << "  \"scene\": " << quoted(scene) << ",\n"
         << "  \"rheology\": " << quoted(rheology) << ",\n"
         << "  \"ranks\": " << n_ranks << ",\n"
         << "  \"cells\": " << n_cells << ",\n"
@@ -106,8 +79,8 @@ namespace cohflow::continuum
   {
     std::ostringstream out;
     out << std::setprecision(6);
-    out << scene_name(scene) << " with " << rheology << ": " << n_dofs
-        << " DoFs, " << n_cells << " cells, " << n_ranks << " rank(s)\n"
+    out << scene << " with " << rheology << ": " << n_dofs << " DoFs, "
+        << n_cells << " cells, " << n_ranks << " rank(s)\n"
         << "  converged " << (converged ? "yes" : "NO") << ", flowing "
         << (flowing ? "yes" : "no") << ", |R|/|F| = " << final_residual << "\n"
         << "  Picard " << picard_iterations << ", Newton " << newton_iterations
@@ -134,6 +107,12 @@ namespace cohflow::continuum
           << " AMG setup(s)\n";
     if (!diagnosis.empty())
       out << "  note: " << diagnosis << "\n";
+    if (coverage.tracked)
+      {
+        out << coverage.to_text();
+        if (const auto note = coverage.message(); !note.empty())
+          out << "note: " << note << "\n";
+      }
     return out.str();
   }
 } // namespace cohflow::continuum
