@@ -5,6 +5,7 @@
 
 #include <sstream>
 
+#include "calibrate_parameters.h"
 #include "parameter_file.h"
 
 namespace cohflow::apps
@@ -180,6 +181,7 @@ namespace cohflow::apps
     table.file = prm.get("Table file");
     table.out_of_range =
       coupling::out_of_range_policy_from_name(prm.get("Out of range"));
+    table.unrecorded_material = table_material;
     prm.leave_subsection();
     if (coefficients.mu2 <= coefficients.mu1)
       throw ParameterError({"Rheology"},

@@ -944,6 +944,7 @@ namespace cohflow::continuum
     summary           = FlowSummary();
     summary.scene     = scene->name();
     summary.rheology  = law.name();
+    summary.material  = inherited_material(law);
     summary.n_ranks   = Utilities::MPI::n_mpi_processes(comm);
     summary.epsilon   = problem.solver.regularization;
     summary.diagnosis = diagnose_before_solving(law, reference.profile);

@@ -27,6 +27,7 @@ namespace cohflow::continuum
     out << "{\n"
         << "  \"scene\": " << quoted(scene) << ",\n"
         << "  \"rheology\": " << quoted(rheology) << ",\n"
+        << "  \"material\": " << quoted(material) << ",\n"
         << "  \"ranks\": " << n_ranks << ",\n"
         << "  \"cells\": " << n_cells << ",\n"
         << "  \"dofs\": " << n_dofs << ",\n"
@@ -80,8 +81,10 @@ namespace cohflow::continuum
     std::ostringstream out;
     out << std::setprecision(6);
     out << scene << " with " << rheology << ": " << n_dofs << " DoFs, "
-        << n_cells << " cells, " << n_ranks << " rank(s)\n"
-        << "  converged " << (converged ? "yes" : "NO") << ", flowing "
+        << n_cells << " cells, " << n_ranks << " rank(s)\n";
+    if (!material.empty())
+      out << "  material (from the table): " << material << "\n";
+    out << "  converged " << (converged ? "yes" : "NO") << ", flowing "
         << (flowing ? "yes" : "no") << ", |R|/|F| = " << final_residual << "\n"
         << "  Picard " << picard_iterations << ", Newton " << newton_iterations
         << " (last stage " << newton_iterations_last_stage << "), "
@@ -114,5 +117,13 @@ namespace cohflow::continuum
           out << "note: " << note << "\n";
       }
     return out.str();
+  }
+
+  std::string
+  inherited_material(const coupling::Rheology &law)
+  {
+    if (const auto m = law.material())
+      return coupling::describe(*m);
+    return law.measured() ? "not recorded in the table" : "";
   }
 } // namespace cohflow::continuum

@@ -1,4 +1,6 @@
+#include <coupling/hdf5.h>
 #include <coupling/material.h>
+#include <dem/shear_cell.h>
 #include <dem/size_distribution.h>
 
 #include <sstream>

@@ -103,17 +103,34 @@ namespace cohflow::coupling
     {
     public:
       /// @p label names where the coefficients came from (the summary and
-      /// the plots say it).
+      /// the plots say it); coefficients fitted to a table are @p measured
+      /// on that table's material.
       explicit CohesiveMuI(const RheologyParameters &prm,
-                           std::string               label = "cohesive mu(I)")
+                           std::string               label = "cohesive mu(I)",
+                           std::optional<GrainMaterial> measured_on = {},
+                           bool                         fitted      = false)
         : MuI(prm)
         , label(std::move(label))
+        , measured_on(std::move(measured_on))
+        , fitted(fitted)
       {}
 
       std::string
       name() const override
       {
         return label;
+      }
+
+      std::optional<GrainMaterial>
+      material() const override
+      {
+        return measured_on;
+      }
+
+      bool
+      measured() const override
+      {
+        return fitted;
       }
 
       bool
@@ -155,7 +172,9 @@ namespace cohflow::coupling
       }
 
     private:
-      std::string label;
+      std::string                  label;
+      std::optional<GrainMaterial> measured_on;
+      bool                         fitted;
     };
 
     /// "DEM table fit": the law above with the table's fitted coefficients.
@@ -178,7 +197,9 @@ namespace cohflow::coupling
         parameters.coefficients.max_cohesive_inertial_number;
       return std::make_unique<CohesiveMuI>(fitted,
                                            "cohesive mu(I) fitted in " +
-                                             file.string());
+                                             file.string(),
+                                           material_of(table, parameters.table),
+                                           true);
     }
 
     struct Entry
@@ -253,6 +274,14 @@ namespace cohflow::coupling
         return p;
     throw std::invalid_argument("unknown out-of-range policy '" + name +
                                 "' (error, clamp, closed form)");
+  }
+
+  std::optional<GrainMaterial>
+  material_of(const RheologyTable &table, const TableLawSettings &settings)
+  {
+    if (table.provenance.material || !settings.unrecorded_material)
+      return table.provenance.material;
+    return settings.unrecorded_material(table);
   }
 
   std::unique_ptr<Rheology>

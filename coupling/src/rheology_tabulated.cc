@@ -105,6 +105,7 @@ namespace cohflow::coupling
     , policy(policy)
     , source("rheology table '" + source + "'")
     , coeff(fallback)
+    , table_material(table.provenance.material)
   {
     const auto         &I_axis   = table.inertial_numbers();
     const auto         &eta_axis = table.adhesion_indices();
@@ -411,9 +412,11 @@ namespace cohflow::coupling
   std::unique_ptr<Rheology>
   make_tabulated_rheology(const RheologyParameters &parameters)
   {
-    const auto &file = required_table_file(parameters, "DEM table");
+    const auto   &file        = required_table_file(parameters, "DEM table");
+    RheologyTable table       = read_table(file);
+    table.provenance.material = material_of(table, parameters.table);
     return std::make_unique<TabulatedRheology>(parameters.grains,
-                                               read_table(file),
+                                               table,
                                                parameters.table.out_of_range,
                                                file.string(),
                                                parameters.coefficients);

@@ -1,5 +1,6 @@
 #include <coupling/material.h>
 #include <coupling/rheology_table.h>
+#include <dem/shear_cell.h>
 
 #include <gtest/gtest.h>
 #include <scratch.h>

@@ -39,8 +39,11 @@ namespace cohflow::continuum
 
   struct FlowSummary
   {
-    std::string  scene; ///< its registered name
-    std::string  rheology;
+    std::string scene; ///< its registered name
+    std::string rheology;
+    /// The material a law measured by DEM inherits from its table (grains,
+    /// adhesion rule, break distance); "" for a closed form.
+    std::string  material;
     unsigned int n_ranks = 1;
     std::size_t  n_cells = 0, n_dofs = 0;
     bool         converged = false;
@@ -111,4 +114,9 @@ namespace cohflow::continuum
     std::string
     to_text() const;
   };
+  /// FlowSummary::material of @p law: its table's material, "not recorded
+  /// in the table" for a table that predates the record, "" for a closed
+  /// form.
+  std::string
+  inherited_material(const coupling::Rheology &law);
 } // namespace cohflow::continuum

@@ -8,12 +8,19 @@
 // never merged into one table or fitted together, and whatever consumes a
 // table (a continuum flow, a DEM comparison) says which material it inherits.
 
-#include <coupling/hdf5.h>
-#include <dem/shear_cell.h>
-
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+namespace cohflow::dem
+{
+  struct ShearCellParameters;
+}
+
+namespace cohflow::coupling::hdf5
+{
+  class Group;
+}
 
 namespace cohflow::coupling
 {

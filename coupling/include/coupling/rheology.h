@@ -14,8 +14,11 @@
 // The paper's (P5) prints "- mu(I)" after dividing by cos phi'; taken
 // literally it gives c != 0 at eta = 0, so we use (P4) as written.
 
+#include <coupling/material.h>
+
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -162,6 +165,23 @@ namespace cohflow::coupling
     grains() const
     {
       return grain;
+    }
+
+    /// The material whose DEM measurements the law comes from (grains,
+    /// adhesion rule and break distance): a table's, if it records one;
+    /// empty for a closed form with chosen coefficients.
+    virtual std::optional<GrainMaterial>
+    material() const
+    {
+      return std::nullopt;
+    }
+
+    /// Whether the law comes from DEM measurements (a table): then an
+    /// empty material() means the table does not record it.
+    virtual bool
+    measured() const
+    {
+      return false;
     }
 
     /// Queries since the last reset (tracked = false for closed forms).

@@ -4,6 +4,7 @@
 // one registration table): "set Model = cohesive mu(I)".
 
 #include <coupling/rheology.h>
+#include <coupling/rheology_table.h>
 
 #include <filesystem>
 #include <functional>
@@ -34,7 +35,17 @@ namespace cohflow::coupling
   {
     std::filesystem::path file;
     OutOfRangePolicy      out_of_range = OutOfRangePolicy::clamp;
+    /// The material of a table that does not record it (written before it
+    /// was recorded): apps/ reads it from the table's campaign parameters.
+    /// Empty: such a table's law has no material().
+    std::function<std::optional<GrainMaterial>(const RheologyTable &)>
+      unrecorded_material;
   };
+
+  /// The material of @p table: recorded, else what @p settings say of a
+  /// table that does not record it.
+  std::optional<GrainMaterial>
+  material_of(const RheologyTable &table, const TableLawSettings &settings);
 
   /// Everything a factory may use; each law reads the fields it needs.
   struct RheologyParameters

@@ -131,6 +131,18 @@ namespace cohflow::coupling
       return "DEM table";
     }
 
+    std::optional<GrainMaterial>
+    material() const override
+    {
+      return table_material;
+    }
+
+    bool
+    measured() const override
+    {
+      return true;
+    }
+
     bool
     cohesive() const override
     {
@@ -203,16 +215,17 @@ namespace cohflow::coupling
       std::vector<bool>   flagged;
     };
 
-    std::vector<Row>           rows;
-    OutOfRangePolicy           policy;
-    std::string                source, note;
-    RheologyCoefficients       coeff;
-    std::unique_ptr<Rheology>  closed_form;
-    std::vector<TableRowCheck> decreasing_rows;
-    bool                       fitted = false;
-    mutable std::mutex         mutex;
-    mutable int                paused = 0; ///< nested pauses
-    mutable QueryCoverage      counts;
+    std::vector<Row>             rows;
+    OutOfRangePolicy             policy;
+    std::string                  source, note;
+    RheologyCoefficients         coeff;
+    std::unique_ptr<Rheology>    closed_form;
+    std::vector<TableRowCheck>   decreasing_rows;
+    bool                         fitted = false;
+    std::optional<GrainMaterial> table_material;
+    mutable std::mutex           mutex;
+    mutable int                  paused = 0; ///< nested pauses
+    mutable QueryCoverage        counts;
   };
 
   /// The "DEM table" law of the registry: reads parameters.table.file
