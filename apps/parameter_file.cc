@@ -7,6 +7,8 @@
 #include <boost/property_tree/json_parser.hpp>
 #include <boost/property_tree/ptree.hpp>
 
+#include <dem/adhesion_rule.h>
+
 #include <fstream>
 #include <map>
 #include <regex>
@@ -257,7 +259,8 @@ namespace cohflow::apps
     // Parameters whose default is not what the code did before they were
     // declared: a run started then ran with the value here.
     static const std::map<std::string, std::string> values{
-      {"Numerics/Adhesion rule", "gap tolerance"}};
+      {"Numerics/Adhesion rule",
+       dem::name_of(dem::adhesion_rule_before_rules_existed)}};
     return values;
   }
 

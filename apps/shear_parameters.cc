@@ -53,10 +53,8 @@ namespace cohflow::apps
     prm.declare_entry("Maximum diameter", "10", positive, "d_max >= d_min.");
     prm.declare_entry(
       "Size distribution",
-      dem::law_name(d.size_law),
-      Patterns::Selection(
-        dem::law_name(dem::SizeDistribution::Law::uniform_area) + "|" +
-        dem::law_name(dem::SizeDistribution::Law::uniform_area_fraction)),
+      dem::name_of(d.size_law),
+      Patterns::Selection(dem::names_of<dem::SizeDistribution::Law>("|")),
       "The two readings of the paper's 'uniform distribution of particle "
       "volumes': 'uniform area' draws each disk's area uniformly (most "
       "disks large, <d> = 6.7 d_min at d_max = 10 d_min); 'uniform area "
@@ -88,13 +86,14 @@ namespace cohflow::apps
                                      dem::ShearCellParameters &cell)
   {
     prm.enter_subsection("Sample");
-    cell.n_particles       = prm.get_integer("Number of particles");
-    d_min                  = prm.get_double("Minimum diameter");
-    d_max                  = prm.get_double("Maximum diameter");
-    cell.friction          = prm.get_double("Friction coefficient");
-    cell.seed              = prm.get_integer("Seed");
-    cell.size_law          = dem::law_from_name(prm.get("Size distribution"));
-    cell.width_over_height = prm.get_double("Width over height");
+    cell.n_particles = prm.get_integer("Number of particles");
+    d_min            = prm.get_double("Minimum diameter");
+    d_max            = prm.get_double("Maximum diameter");
+    cell.friction    = prm.get_double("Friction coefficient");
+    cell.seed        = prm.get_integer("Seed");
+    cell.size_law    = dem::value_named<dem::SizeDistribution::Law>(
+      prm.get("Size distribution"));
+    cell.width_over_height        = prm.get_double("Width over height");
     cell.initial_packing_fraction = prm.get_double("Initial packing fraction");
     prm.leave_subsection();
     if (d_max < d_min)
@@ -182,8 +181,9 @@ namespace cohflow::apps
                       "the pair (the wall's load crosses the cell in one "
                       "sweep) or the Verlet list's (i, j) order.");
     prm.declare_entry("Acceleration",
-                      dem::acceleration_name(d.acceleration),
-                      Patterns::Selection("none|conjugate gradient"),
+                      dem::name_of(d.acceleration),
+                      Patterns::Selection(
+                        dem::names_of<dem::Acceleration>("|")),
                       "What the NLGS adds to its sweeps: none, or a "
                       "nonsmooth nonlinear conjugate gradient (each sweep's "
                       "change is a residual; the iterate moves on along a "
@@ -206,11 +206,8 @@ namespace cohflow::apps
                       "beyond it (contact history, held bond).");
     prm.declare_entry(
       "Adhesion rule",
-      dem::adhesion_rule_name(d.adhesion_rule),
-      Patterns::Selection(
-        dem::adhesion_rule_name(dem::AdhesionRule::gap_tolerance) + "|" +
-        dem::adhesion_rule_name(dem::AdhesionRule::contact_history) + "|" +
-        dem::adhesion_rule_name(dem::AdhesionRule::held_bond)),
+      dem::name_of(d.adhesion_rule),
+      Patterns::Selection(dem::names_of<dem::AdhesionRule>("|")),
       "Which pairs may pull: every pair within the gap tolerance (open "
       "pairs are captured; h-dependent, docs/performance.md), pairs "
       "bonded by a touch until their gap exceeds the tolerance (contact "
@@ -258,15 +255,17 @@ namespace cohflow::apps
     cell.max_sweeps = prm.get_integer("Max sweeps");
     cell.alternate_sweep_directions =
       prm.get_bool("Alternate sweep directions");
-    cell.relaxation   = prm.get_double("Relaxation");
-    cell.sweep_order  = prm.get("Sweep order") == "by index" ?
-                          dem::SweepOrder::by_index :
-                          dem::SweepOrder::by_height;
-    cell.acceleration = dem::acceleration_from_name(prm.get("Acceleration"));
+    cell.relaxation  = prm.get_double("Relaxation");
+    cell.sweep_order = prm.get("Sweep order") == "by index" ?
+                         dem::SweepOrder::by_index :
+                         dem::SweepOrder::by_height;
+    cell.acceleration =
+      dem::value_named<dem::Acceleration>(prm.get("Acceleration"));
     cell.neighbour_margin       = prm.get_double("Neighbour margin");
     cell.contact_alert          = prm.get_double("Contact alert");
     cell.adhesion_gap_tolerance = prm.get_double("Adhesion gap tolerance");
-    cell.adhesion_rule = dem::adhesion_rule_from_name(prm.get("Adhesion rule"));
+    cell.adhesion_rule =
+      dem::value_named<dem::AdhesionRule>(prm.get("Adhesion rule"));
     prm.leave_subsection();
     if (cell.contact_alert >= cell.neighbour_margin)
       throw ParameterError({"Numerics"},

@@ -1,4 +1,3 @@
-#include <dem/binary_io.h>
 #include <dem/contact_dynamics.h>
 #include <dem/local_solver.h>
 #include <dem/neighbour_list.h>
@@ -7,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -18,11 +16,6 @@ namespace cohflow::dem
   {
     constexpr double theta = 0.5;
     constexpr double pi    = 3.14159265358979323846;
-    /// PairArrays::bond_gap of an unbonded pair, and of a pair whose bond
-    /// broke while it still overlapped (it may not bond again before it
-    /// opens or is pressed).
-    constexpr double unbonded = std::numeric_limits<double>::infinity();
-    constexpr double broken   = -std::numeric_limits<double>::infinity();
 
     double
     cross(double ax, double ay, double bx, double by)
@@ -31,106 +24,9 @@ namespace cohflow::dem
     }
   } // namespace
 
-  template <typename F, typename G>
-  void
-  ContactDynamics::BodyArrays::for_each(F &&f, G &&field)
-  {
-    for (auto *v : {&x, &y, &angle})
-      f(*v);
-    for (auto m : {&BodyState::vx, &BodyState::vy, &BodyState::omega})
-      field(m);
-    for (auto *v : {&x_mid, &y_mid, &angle_mid})
-      f(*v);
-    for (auto m : {&BodyState::inv_mass_x,
-                   &BodyState::inv_mass_y,
-                   &BodyState::inv_inertia})
-      field(m);
-    for (auto *v : {&mass, &inertia, &fx, &fy, &torque})
-      f(*v);
-    for (auto *v : {&simple_disk, &is_cluster, &mobile})
-      f(*v);
-  }
-
-  template <typename F>
-  void
-  ContactDynamics::DiskArrays::for_each(F &&f)
-  {
-    f(body);
-    for (auto *v : {&radius, &offset_x, &offset_y, &x, &y, &ref_x, &ref_y})
-      f(*v);
-  }
-
-  template <typename F>
-  void
-  ContactDynamics::PairArrays::for_each(F &&f)
-  {
-    f(i);
-    f(j);
-    f(r_n);
-    f(r_t);
-    f(bond_gap);
-    f(order);
-  }
-
-  template <typename F, typename G>
-  void
-  ContactDynamics::ContactArrays::for_each(F &&f, G &&field)
-  {
-    f(pair);
-    field(hot, &ContactState::a);
-    field(hot, &ContactState::b);
-    field(hot, &ContactState::nx);
-    field(hot, &ContactState::ny);
-    field(coupling, &ContactCoupling::a_n);
-    field(hot, &ContactState::a_t);
-    field(coupling, &ContactCoupling::b_n);
-    field(hot, &ContactState::b_t);
-    field(hot, &ContactState::w_nn);
-    field(coupling, &ContactCoupling::w_nt);
-    field(hot, &ContactState::w_tt);
-    field(hot, &ContactState::approach);
-    f(cohesion);
-    f(gap);
-    field(hot, &ContactState::r_n);
-    field(hot, &ContactState::r_t);
-    f(general);
-  }
-
-  std::string
-  describe(const SolverSummary &summary)
-  {
-    std::ostringstream s;
-    s << summary.steps << " steps, " << summary.mean_sweeps_per_step()
-      << " sweeps/step (max " << summary.max_sweeps_in_a_step << "), ";
-    if (summary.steps_not_converged == 0)
-      s << "all converged";
-    else
-      s << summary.steps_not_converged << " steps ("
-        << 100.0 * summary.steps_not_converged / summary.steps
-        << "%) NOT converged (worst residuals " << summary.worst_mean_residual
-        << " mean, " << summary.worst_max_residual << " max)";
-    s << ", " << summary.neighbour_rebuilds << " neighbour rebuilds";
-    return s.str();
-  }
-
-  std::string
-  describe_sweep_distribution(const SolverSummary &summary)
-  {
-    std::ostringstream s;
-    s.precision(3);
-    const auto &bins = summary.sweeps_histogram;
-    for (std::size_t k = 0; k < bins.size(); ++k)
-      if (bins[k] > 0)
-        {
-          s << (s.tellp() > 0 ? " " : "") << '[' << (1u << k) << ',';
-          if (k + 1 < bins.size())
-            s << (2u << k);
-          else
-            s << "inf";
-          s << "): " << 100.0 * bins[k] / summary.steps << '%';
-        }
-    return s.str();
-  }
+  using storage::BodyState;
+  using storage::ContactCoupling;
+  using storage::ContactState;
 
   ContactDynamics::ContactDynamics(const SolverSettings &settings)
     : settings_(settings)
@@ -261,63 +157,16 @@ namespace cohflow::dem
     gravity_    = g;
   }
 
-  std::string
-  adhesion_rule_name(AdhesionRule rule)
-  {
-    switch (rule) // no default: -Wswitch names a rule added without a name
-      {
-        case AdhesionRule::gap_tolerance:
-          return "gap tolerance";
-        case AdhesionRule::contact_history:
-          return "contact history";
-        case AdhesionRule::held_bond:
-          return "held bond";
-      }
-    throw std::invalid_argument("adhesion_rule_name: not an AdhesionRule");
-  }
-
-  AdhesionRule
-  adhesion_rule_from_name(const std::string &name)
-  {
-    for (const auto rule : {AdhesionRule::gap_tolerance,
-                            AdhesionRule::contact_history,
-                            AdhesionRule::held_bond})
-      if (name == adhesion_rule_name(rule))
-        return rule;
-    throw std::invalid_argument(
-      "unknown adhesion rule \"" + name +
-      "\" (gap tolerance | contact history | held bond)");
-  }
-
-  std::string
-  acceleration_name(Acceleration acceleration)
-  {
-    return acceleration == Acceleration::conjugate_gradient ?
-             "conjugate gradient" :
-             "none";
-  }
-
-  Acceleration
-  acceleration_from_name(const std::string &name)
-  {
-    for (const auto a : {Acceleration::none, Acceleration::conjugate_gradient})
-      if (name == acceleration_name(a))
-        return a;
-    throw std::invalid_argument("unknown NLGS acceleration \"" + name +
-                                "\" (none | conjugate gradient)");
-  }
-
   void
-  ContactDynamics::enable_adhesion(double       chi,
-                                   double       gap_tolerance,
-                                   AdhesionRule rule)
+  ContactDynamics::enable_adhesion(double chi, double range, AdhesionRule rule)
   {
-    if (chi < 0 || gap_tolerance < 0)
-      throw std::invalid_argument("enable_adhesion: chi and tolerance >= 0");
-    adhesion_on_            = true;
-    chi_                    = chi;
-    adhesion_gap_tolerance_ = gap_tolerance;
-    adhesion_rule_          = rule;
+    if (chi < 0 || range < 0)
+      throw std::invalid_argument("enable_adhesion: chi and range >= 0");
+    adhesion_law(rule); // throws for a rule without a row
+    adhesion_on_    = true;
+    chi_            = chi;
+    adhesion_range_ = range;
+    adhesion_rule_  = rule;
   }
 
   std::vector<std::string>
@@ -332,9 +181,9 @@ namespace cohflow::dem
       {
         s.str("");
         s << "adhesion at contact: f_c = 2 pi chi sqrt(Ri Rj), chi = " << chi_
-          << ", rule: " << adhesion_rule_name(adhesion_rule_)
-          << (bonds_have_history() ? ", break distance " : ", gap tolerance ")
-          << adhesion_gap_tolerance_;
+          << ", rule: " << name_of(adhesion_rule_) << ", "
+          << adhesion_law(adhesion_rule_).range_meaning() << " "
+          << adhesion_range_;
         effects.push_back(s.str());
       }
     if (gravity_on_)
@@ -449,8 +298,8 @@ namespace cohflow::dem
     const auto            found = find_pairs_with_cell_list(input);
 
     // Carry the warm-start impulses over by a merge of the sorted lists.
-    PairArrays  next;
-    std::size_t old = 0;
+    storage::PairArrays next;
+    std::size_t         old = 0;
     for (const auto &p : found)
       {
         while (
@@ -584,6 +433,8 @@ namespace cohflow::dem
                       [](auto &records, auto) { records.clear(); });
     const double h        = settings_.time_step;
     const double fc_scale = 2 * pi * chi_ * h;
+    // Consulted once per contact here, never in the sweep.
+    [[maybe_unused]] const AdhesionLaw &law = adhesion_law(adhesion_rule_);
     for (const std::uint32_t p : pair_.order)
       {
         const auto   i = pair_.i[p], j = pair_.j[p];
@@ -603,24 +454,33 @@ namespace cohflow::dem
             continue;
           }
         const double nx = dx / dist, ny = dy / dist;
-        const auto   f     = frame(i, j, nx, ny);
-        const bool   pulls = adhesion && adheres(gap, pair_.bond_gap[p]);
-        if (adhesion && std::isfinite(pair_.bond_gap[p]))
-          count_bond(pulls, pair_.r_n[p]);
+        const auto   f = frame(i, j, nx, ny);
+        // The gap the Signorini condition lets the pair close this step:
+        // an overlap stays (or loses the recovery's share), unless the
+        // adhesion rule measures a pulling pair from elsewhere.
+        double signorini_gap = gap > 0 ? gap : settings_.overlap_recovery * gap;
+        bool   pulls         = false;
+        if constexpr (adhesion)
+          {
+            const double bond_gap = pair_.bond_gap[p];
+            pulls                 = law.pulls(gap, bond_gap, adhesion_range_);
+            if (std::isfinite(bond_gap))
+              count_bond(pulls, pair_.r_n[p]);
+            if (pulls)
+              signorini_gap = law.signorini_gap(gap, bond_gap, signorini_gap);
+          }
         contact_.pair.push_back(static_cast<std::uint32_t>(p));
-        contact_.hot.push_back(
-          {a,
-           b,
-           nx,
-           ny,
-           f.a_t,
-           f.b_t,
-           f.w.nn,
-           f.w.tt,
-           signorini_gap(gap, pulls ? pair_.bond_gap[p] : unbonded) /
-             (theta * h),
-           pair_.r_n[p],
-           pair_.r_t[p]});
+        contact_.hot.push_back({a,
+                                b,
+                                nx,
+                                ny,
+                                f.a_t,
+                                f.b_t,
+                                f.w.nn,
+                                f.w.tt,
+                                signorini_gap / (theta * h),
+                                pair_.r_n[p],
+                                pair_.r_t[p]});
         contact_.coupling.push_back({f.a_n, f.b_n, f.w.nt});
         contact_.general.push_back(f.general);
         contact_.gap.push_back(gap);
@@ -735,13 +595,8 @@ namespace cohflow::dem
     if constexpr (record)
       {
         // This contact's share of the pending conjugate correction (the
-        // bodies got theirs before the sweep) and its direction.
-        ConjugateState &cg  = conjugate_[k];
-        const double    c_n = beta * cg.p_n, c_t = beta * cg.p_t;
-        r_n += c_n;
-        r_t += c_t;
-        cg.p_n = cg.dr_n + c_n;
-        cg.p_t = cg.dr_t + c_t;
+        // bodies got theirs before the sweep).
+        conjugate_.correct_contact(k, beta, r_n, r_t);
       }
     const double q_n = u_n - (general ? w.nn * r_n + w.nt * r_t : w.nn * r_n);
     // Without W_nt r_n, q_t is +0 where it was -0 - (+0 + -0) = -0, when
@@ -765,8 +620,7 @@ namespace cohflow::dem
     const double dr_n = r.n - r_n, dr_t = r.t - r_t;
     if constexpr (record)
       {
-        conjugate_[k].dr_n  = dr_n;
-        conjugate_[k].dr_t  = dr_t;
+        conjugate_.record_change(k, dr_n, dr_t);
         contact_.hot[k].r_n = r_n; // corrected, even if the sweep
         contact_.hot[k].r_t = r_t; // leaves it
       }
@@ -835,24 +689,15 @@ namespace cohflow::dem
     return false;
   }
 
-  // The sweep's change dr = NLGS(x) - x plays the residual of a
-  // preconditioned CG, beta = |dr_k|^2 / |dr_(k-1)|^2 (Fletcher-Reeves),
-  // restarted (beta = 0: p = dr) when the change grows. The correction
-  // x += beta p may leave the cone; the next sweep projects every contact
-  // again, and the convergence test reads the sweep's own change, so a
-  // converged state is a sweep's output. The bodies keep their share of the
-  // direction, M^-1 H^T p, which is the sweep's velocity change plus beta
-  // times the last one: the correction costs a pass over the bodies, and the
-  // contacts take theirs as the next sweep visits them.
+  // The acceleration's bookkeeping is ConjugateGradient's
+  // (conjugate_gradient.h); the contacts take their share of its correction
+  // within the sweep (update_contact with record).
   template <bool adhesion>
   bool
   ContactDynamics::iterate_conjugate(StepStatistics &stats)
   {
-    conjugate_.assign(n_contacts(), ConjugateState());
-    body_direction_.assign(n_bodies(), BodyDirection());
-    for (std::size_t b = 0; b < n_bodies(); ++b)
-      body_direction_[b].remember(body_.hot[b]);
-    double beta = 0, previous = 0;
+    conjugate_.start(body_.hot, n_contacts());
+    double beta = 0;
     for (unsigned int s = 0; s < settings_.max_sweeps; ++s)
       {
         const bool forward = !settings_.alternate_directions || s % 2 == 0;
@@ -864,30 +709,10 @@ namespace cohflow::dem
         // move the bodies and never reach the contacts).
         if (s + 1 == settings_.max_sweeps)
           break;
-        beta     = previous > 0 ? result.sum_dr2 / previous : 0.0;
-        beta     = beta <= 1 ? beta : 0.0;
-        previous = result.sum_dr2;
-        correct_bodies(beta);
+        beta = conjugate_.next_beta(result.sum_dr2);
+        conjugate_.correct_bodies(beta, body_.hot);
       }
     return false;
-  }
-
-  void
-  ContactDynamics::correct_bodies(double beta)
-  {
-    for (std::size_t b = 0; b < n_bodies(); ++b)
-      {
-        BodyState     &v   = body_.hot[b];
-        BodyDirection &d   = body_direction_[b];
-        const double   dvx = v.vx - d.vx, dvy = v.vy - d.vy, dw = v.omega - d.w;
-        v.vx += beta * d.px;
-        v.vy += beta * d.py;
-        v.omega += beta * d.pw;
-        d.px = dvx + beta * d.px;
-        d.py = dvy + beta * d.py;
-        d.pw = dw + beta * d.pw;
-        d.remember(v);
-      }
   }
 
   template <bool adhesion>
@@ -917,12 +742,6 @@ namespace cohflow::dem
       }
   }
 
-  bool
-  ContactDynamics::bonds_have_history() const
-  {
-    return adhesion_rule_ != AdhesionRule::gap_tolerance;
-  }
-
   void
   ContactDynamics::count_bond(bool pulls, double last_r_n)
   {
@@ -931,56 +750,24 @@ namespace cohflow::dem
       ++bonds_.lapsed_while_pressed;
   }
 
-  double
-  ContactDynamics::signorini_gap(double gap, double bond_gap) const
-  {
-    // A held bond's constraint is measured from its reference (<= 0): the
-    // pair may close back to it, never be pushed out of a deeper overlap.
-    if (adhesion_rule_ == AdhesionRule::held_bond && bond_gap <= 0)
-      return std::max(gap - bond_gap, 0.0);
-    return gap > 0 ? gap : settings_.overlap_recovery * gap;
-  }
-
-  bool
-  ContactDynamics::adheres(double gap, double bond_gap) const
-  {
-    if (adhesion_rule_ == AdhesionRule::gap_tolerance)
-      return gap <= adhesion_gap_tolerance_;
-    if (bond_gap == unbonded)
-      return gap <= 0;                                // touching: bonds now
-    return gap <= bond_gap + adhesion_gap_tolerance_; // false once broken
-  }
-
   void
   ContactDynamics::store_impulses()
   {
-    const bool history = adhesion_on_ && bonds_have_history();
+    const AdhesionLaw &law = adhesion_law(adhesion_rule_);
     for (std::size_t k = 0; k < n_contacts(); ++k)
       {
         const auto p = contact_.pair[k];
         pair_.r_n[p] = contact_.hot[k].r_n;
         pair_.r_t[p] = contact_.hot[k].r_t;
-        if (history)
-          update_bond(pair_.bond_gap[p], contact_.gap[k], k);
+        if (adhesion_on_)
+          {
+            // Compressed or pulling: what makes (or keeps) a bond.
+            const bool held =
+              contact_.hot[k].r_n > 0 || contact_.cohesion[k] > 0;
+            pair_.bond_gap[p] =
+              law.bond_after_step(pair_.bond_gap[p], contact_.gap[k], held);
+          }
       }
-  }
-
-  void
-  ContactDynamics::update_bond(double     &bond_gap,
-                               double      gap,
-                               std::size_t k) const
-  {
-    // A compressive impulse or a pull makes (or keeps) a bond; its smallest
-    // gap is the overlap of the collision that made it, and measuring the
-    // break from there keeps the adhesion range at the tolerance instead of
-    // that overlap, theta h u (docs/performance.md, adhesion rule study).
-    const bool pulled = contact_.cohesion[k] > 0;
-    if (contact_.hot[k].r_n > 0 || pulled)
-      bond_gap = std::min({bond_gap == broken ? 0.0 : bond_gap, gap, 0.0});
-    else if (bond_gap != unbonded && gap <= 0)
-      bond_gap = broken; // broke inside the overlap: no re-bonding there
-    else
-      bond_gap = unbonded;
   }
 
   void
@@ -1138,178 +925,9 @@ namespace cohflow::dem
                            [](auto &, auto) {});
     if (settings_.acceleration == Acceleration::conjugate_gradient)
       {
-        m.bytes_per_body += sizeof(BodyDirection);
-        m.bytes_per_contact += sizeof(ConjugateState);
+        m.bytes_per_body += ConjugateGradient::bytes_per_body();
+        m.bytes_per_contact += ConjugateGradient::bytes_per_contact();
       }
     return m;
-  }
-
-  // ---------------------------------------------------------- checkpoint
-
-  // v5 added the NLGS acceleration to the settings; v4 added the adhesion
-  // rule and the pairs' bonds; v4 and v3 (gap-tolerance rule only, no
-  // bonds) are still read.
-  namespace
-  {
-    const char *const engine_tag    = "cohflow::dem::ContactDynamics v5";
-    const char *const engine_tag_v4 = "cohflow::dem::ContactDynamics v4";
-    const char *const engine_tag_v3 = "cohflow::dem::ContactDynamics v3";
-
-    /// SolverSettings as v3 and v4 wrote them (no acceleration).
-    struct SolverSettingsV4
-    {
-      double       time_step, friction, tolerance, max_to_mean_ratio;
-      unsigned int max_sweeps;
-      bool         alternate_directions;
-      SweepOrder   sweep_order;
-      double       relaxation, neighbour_margin, contact_alert;
-      double       overlap_recovery, periodic_width;
-    };
-
-    void
-    read_settings(std::istream &in, SolverSettings &s, bool v5)
-    {
-      if (v5)
-        return binary::read_struct(in, s);
-      SolverSettingsV4 old;
-      binary::read_struct(in, old);
-      s                      = SolverSettings();
-      s.time_step            = old.time_step;
-      s.friction             = old.friction;
-      s.tolerance            = old.tolerance;
-      s.max_to_mean_ratio    = old.max_to_mean_ratio;
-      s.max_sweeps           = old.max_sweeps;
-      s.alternate_directions = old.alternate_directions;
-      s.sweep_order          = old.sweep_order;
-      s.relaxation           = old.relaxation;
-      s.neighbour_margin     = old.neighbour_margin;
-      s.contact_alert        = old.contact_alert;
-      s.overlap_recovery     = old.overlap_recovery;
-      s.periodic_width       = old.periodic_width;
-    }
-
-    /// One member of every record, written as the array it was before the
-    /// records were packed: the checkpoint format does not depend on the
-    /// packing.
-    template <typename Record, typename T>
-    void
-    write_member(std::ostream              &out,
-                 const std::vector<Record> &records,
-                 T Record::*member)
-    {
-      std::vector<T> v(records.size());
-      for (std::size_t k = 0; k < v.size(); ++k)
-        v[k] = records[k].*member;
-      binary::write(out, v);
-    }
-
-    /// Inverse of write_member(); the @p first member read sizes the
-    /// records, the others must match it.
-    template <typename Record, typename T>
-    void
-    read_member(std::istream        &in,
-                std::vector<Record> &records,
-                T Record::*member,
-                bool       first)
-    {
-      std::vector<T> v;
-      binary::read(in, v);
-      if (first)
-        records.assign(v.size(), Record());
-      else if (v.size() != records.size())
-        throw std::runtime_error("checkpoint: inconsistent array sizes");
-      for (std::size_t k = 0; k < v.size(); ++k)
-        records[k].*member = v[k];
-    }
-  } // namespace
-
-  void
-  ContactDynamics::save_state(std::ostream &out) const
-  {
-    auto &self = const_cast<ContactDynamics &>(*this);
-    binary::write_tag(out, engine_tag);
-    binary::write_struct(out, settings_);
-    binary::write(out, adhesion_on_);
-    binary::write(out, chi_);
-    binary::write(out, adhesion_gap_tolerance_);
-    binary::write(out, static_cast<std::uint32_t>(adhesion_rule_));
-    binary::write(out, gravity_on_);
-    binary::write(out, gravity_.x());
-    binary::write(out, gravity_.y());
-    binary::write(out, time_);
-    binary::write(out, pairs_valid_);
-    binary::write_struct(out, last_step_);
-    binary::write_struct(out, summary_);
-    const auto put = [&](auto &v) { binary::write(out, v); };
-    self.body_.for_each(put, [&](auto member) {
-      write_member(out, body_.hot, member);
-    });
-    self.disk_.for_each(put);
-    self.pair_.for_each(put);
-    self.contact_.for_each(put, [&](const auto &records, auto member) {
-      write_member(out, records, member);
-    });
-    binary::write_tag(out, "end ContactDynamics");
-  }
-
-  void
-  ContactDynamics::load_state(std::istream &in)
-  {
-    const auto version =
-      binary::expect_tag_among(in, {engine_tag, engine_tag_v4, engine_tag_v3});
-    const bool v3 = version == 2;
-    read_settings(in, settings_, version == 0);
-    binary::read(in, adhesion_on_);
-    binary::read(in, chi_);
-    binary::read(in, adhesion_gap_tolerance_);
-    adhesion_rule_ = AdhesionRule::gap_tolerance;
-    if (!v3)
-      {
-        std::uint32_t rule = 0;
-        binary::read(in, rule);
-        if (rule > static_cast<std::uint32_t>(AdhesionRule::held_bond))
-          throw std::runtime_error("checkpoint: unknown adhesion rule");
-        adhesion_rule_ = static_cast<AdhesionRule>(rule);
-      }
-    binary::read(in, gravity_on_);
-    double gx = 0, gy = 0;
-    binary::read(in, gx);
-    binary::read(in, gy);
-    gravity_ = {gx, gy};
-    binary::read(in, time_);
-    binary::read(in, pairs_valid_);
-    binary::read_struct(in, last_step_);
-    binary::read_struct(in, summary_);
-    const auto get   = [&](auto &v) { binary::read(in, v); };
-    bool       first = true;
-    body_.for_each(get, [&](auto member) {
-      read_member(in, body_.hot, member, first);
-      first = false;
-    });
-    disk_.for_each(get);
-    if (v3)
-      {
-        for (auto *v : {&pair_.i, &pair_.j})
-          get(*v);
-        for (auto *v : {&pair_.r_n, &pair_.r_t})
-          get(*v);
-        get(pair_.order);
-        pair_.bond_gap.assign(pair_.i.size(), unbonded);
-      }
-    else
-      pair_.for_each(get);
-    // The first member read of either record sizes its array.
-    bool hot_sized = false, coupling_sized = false;
-    contact_.for_each(get, [&](auto &records, auto member) {
-      bool &sized = static_cast<const void *>(&records) == &contact_.hot ?
-                      hot_sized :
-                      coupling_sized;
-      read_member(in, records, member, !sized);
-      sized = true;
-    });
-    if (contact_.coupling.size() != contact_.hot.size() ||
-        contact_.general.size() != contact_.hot.size())
-      throw std::runtime_error("checkpoint: inconsistent array sizes");
-    binary::expect_tag(in, "end ContactDynamics");
   }
 } // namespace cohflow::dem

@@ -470,7 +470,7 @@ namespace cohflow::dem
       };
       Fields fields{{"n_particles", std::to_string(p.n_particles)},
                     {"size_ratio", text(p.size_ratio)},
-                    {"size_distribution", law_name(p.size_law)},
+                    {"size_distribution", name_of(p.size_law)},
                     {"friction", text(p.friction)},
                     {"seed", std::to_string(p.seed)},
                     {"inertial_number", text(p.inertial_number)},
@@ -484,8 +484,7 @@ namespace cohflow::dem
         {
           fields.emplace_back("adhesion_gap_tolerance",
                               text(p.adhesion_gap_tolerance));
-          fields.emplace_back("adhesion_rule",
-                              adhesion_rule_name(p.adhesion_rule));
+          fields.emplace_back("adhesion_rule", name_of(p.adhesion_rule));
         }
       return fields;
     }
@@ -498,7 +497,7 @@ namespace cohflow::dem
       ShearCellParameters p;
       p.size_law               = SizeDistribution::Law::uniform_area;
       p.adhesion_gap_tolerance = 1e-4;
-      p.adhesion_rule          = AdhesionRule::gap_tolerance;
+      p.adhesion_rule          = adhesion_rule_before_rules_existed;
       return p;
     }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <stdexcept>
 
 namespace cohflow::dem
 {
@@ -47,25 +46,5 @@ namespace cohflow::dem
       x = sample(rng);
     std::sort(d.begin(), d.end(), std::greater<>());
     return d;
-  }
-
-  std::string
-  law_name(SizeDistribution::Law law)
-  {
-    return law == SizeDistribution::Law::uniform_area_fraction ?
-             "uniform area fraction" :
-             "uniform area";
-  }
-
-  SizeDistribution::Law
-  law_from_name(const std::string &name)
-  {
-    for (const auto law : {SizeDistribution::Law::uniform_area,
-                           SizeDistribution::Law::uniform_area_fraction})
-      if (name == law_name(law))
-        return law;
-    throw std::invalid_argument("unknown size distribution '" + name +
-                                "' (known: uniform area, uniform area "
-                                "fraction)");
   }
 } // namespace cohflow::dem

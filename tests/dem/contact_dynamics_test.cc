@@ -85,7 +85,7 @@ TEST(ContactDynamics, AdhesiveBondHoldsBelowTheAdhesionForce)
                           AdhesionRule::held_bond})
     for (const double pull : {0.9, 1.1})
       {
-        SCOPED_TRACE(adhesion_rule_name(rule));
+        SCOPED_TRACE(name_of(rule));
         ContactDynamics engine(tight_settings());
         engine.enable_adhesion(1 / pi, 1e-9, rule);
         const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
@@ -140,7 +140,7 @@ TEST(ContactDynamics, OnlyTheGapToleranceRuleCapturesAnOpenPair)
                           AdhesionRule::contact_history,
                           AdhesionRule::held_bond})
     {
-      SCOPED_TRACE(adhesion_rule_name(rule));
+      SCOPED_TRACE(name_of(rule));
       ContactDynamics engine(tight_settings());
       engine.enable_adhesion(1 / pi, tolerance, rule);
       const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
@@ -170,7 +170,7 @@ TEST(ContactDynamics, ABondMadeByATouchHoldsUntilTheBreakDistance)
        {AdhesionRule::contact_history, AdhesionRule::held_bond})
     for (const double pull : {0.9, 1.1})
       {
-        SCOPED_TRACE(adhesion_rule_name(rule) + " " + std::to_string(pull));
+        SCOPED_TRACE(name_of(rule) + " " + std::to_string(pull));
         ContactDynamics engine(tight_settings());
         engine.enable_adhesion(1 / pi, 1e-6, rule);
         const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
@@ -235,7 +235,7 @@ TEST(ContactDynamics, AHeldBondSurvivesTheCreepOfAPressedSlidingPair)
   for (const auto rule :
        {AdhesionRule::contact_history, AdhesionRule::held_bond})
     {
-      SCOPED_TRACE(adhesion_rule_name(rule));
+      SCOPED_TRACE(name_of(rule));
       ContactDynamics engine(tight_settings(h));
       engine.enable_adhesion(1 / pi, break_distance, rule); // f_c = 1
       const auto a = engine.add_disk({0.0, 0.0}, 0.5, 1.0);
@@ -403,7 +403,7 @@ TEST(ContactDynamics, ActiveEffectsListWhatIsOn)
   engine.add_disk({0, 0}, 0.5, 1.0);
   const auto plain = engine.active_effects();
   EXPECT_EQ(plain.size(), 2u); // contact law and bodies only
-  engine.enable_adhesion(0.1, 1e-6);
+  engine.enable_adhesion(0.1, 1e-6, AdhesionRule::contact_history);
   engine.enable_gravity({0, -1});
   const auto effects = engine.active_effects();
   ASSERT_EQ(effects.size(), 4u);
@@ -525,7 +525,7 @@ TEST(ContactDynamics, ConjugateGradientSettlesAColumnInFewerSweeps)
   for (const auto acceleration :
        {Acceleration::none, Acceleration::conjugate_gradient})
     {
-      SCOPED_TRACE(acceleration_name(acceleration));
+      SCOPED_TRACE(name_of(acceleration));
       auto settings         = tight_settings();
       settings.tolerance    = 1e-11;
       settings.max_sweeps   = 200000;
@@ -553,8 +553,8 @@ TEST(ContactDynamics, ConjugateGradientSettlesAColumnInFewerSweeps)
 TEST(ContactDynamics, AccelerationNamesRoundTrip)
 {
   for (const auto a : {Acceleration::none, Acceleration::conjugate_gradient})
-    EXPECT_EQ(acceleration_from_name(acceleration_name(a)), a);
-  EXPECT_THROW(acceleration_from_name("multigrid"), std::invalid_argument);
+    EXPECT_EQ(value_named<Acceleration>(name_of(a)), a);
+  EXPECT_THROW(value_named<Acceleration>("multigrid"), std::invalid_argument);
 }
 
 TEST(ContactDynamics,

@@ -172,8 +172,8 @@ TEST(ShearCell, ResumedRunIsBitIdentical)
   for (const auto &parameters : {tiny_cell(), cohesive, held, accelerated})
     {
       SCOPED_TRACE(parameters.adhesion_index);
-      SCOPED_TRACE(adhesion_rule_name(parameters.adhesion_rule));
-      SCOPED_TRACE(acceleration_name(parameters.acceleration));
+      SCOPED_TRACE(name_of(parameters.adhesion_rule));
+      SCOPED_TRACE(name_of(parameters.acceleration));
       ShearCell reference(parameters);
       reference.prepare();
       advance(reference, 100);

@@ -78,10 +78,10 @@ TEST(SizeDistribution, LawNamesRoundTripAndUnknownNamesAreListed)
 {
   using Law = SizeDistribution::Law;
   for (const auto law : {Law::uniform_area, Law::uniform_area_fraction})
-    EXPECT_EQ(cohflow::dem::law_from_name(cohflow::dem::law_name(law)), law);
+    EXPECT_EQ(cohflow::dem::value_named<Law>(cohflow::dem::name_of(law)), law);
   try
     {
-      cohflow::dem::law_from_name("log-normal");
+      cohflow::dem::value_named<Law>("log-normal");
       FAIL() << "no exception";
     }
   catch (const std::invalid_argument &e)

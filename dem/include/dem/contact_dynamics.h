@@ -5,23 +5,24 @@
 // with the exact Signorini–Coulomb local solver). The method is described in
 // docs/dem_engine.md.
 //
-// Storage is structure-of-arrays: one contiguous array per quantity for
-// bodies, disks, neighbour pairs and contacts, except what an NLGS update of
-// a contact touches of its two bodies, which is one record per body
-// (BodyState: the sweep reaches the bodies in no particular order), and
-// what it reads of a contact, one record per contact (ContactState, with the
-// terms only a cluster's contacts need in ContactCoupling). A body
-// is either a single disk (the common case, handled with the closed-form
-// diagonal local solver) or a cluster of glued disks (rough walls; general
-// 2x2 solver).
+// Storage is structure-of-arrays (engine_storage.h). A body is either a
+// single disk (the common case, handled with the closed-form diagonal local
+// solver) or a cluster of glued disks (rough walls; general 2x2 solver).
 // Each body dof (x, y, rotation) is either force-driven (free, under its
 // external force) or velocity-driven (its velocity is imposed and contact
-// impulses do not change it).
+// impulses do not change it). Which pairs pull is the adhesion rule's
+// (adhesion_rule.h); the conjugate-gradient acceleration keeps its own
+// bookkeeping (conjugate_gradient.h); the checkpoint is written and read in
+// contact_dynamics_checkpoint.cc.
 
+#include <dem/adhesion_rule.h>
+#include <dem/conjugate_gradient.h>
+#include <dem/engine_storage.h>
 #include <dem/local_solver.h>
 #include <dem/snapshot.h>
+#include <dem/solver_settings.h>
+#include <dem/solver_statistics.h>
 
-#include <array>
 #include <cstdint>
 #include <iosfwd>
 #include <string>
@@ -38,175 +39,6 @@ namespace cohflow::dem
     y        = 1,
     rotation = 2
   };
-
-  enum class SweepOrder : unsigned int
-  {
-    by_index  = 0,
-    by_height = 1
-  };
-
-  /// What the NLGS iteration adds to the plain sweeps.
-  enum class Acceleration : unsigned int
-  {
-    none = 0,
-    /// Nonsmooth nonlinear conjugate gradient (Silcowitz, Niebe & Erleben
-    /// 2010): each sweep's impulse change is taken as a preconditioned
-    /// residual and the iterate moves on along a Fletcher-Reeves
-    /// conjugate direction, restarted when the change grows.
-    conjugate_gradient = 1
-  };
-
-  /// "none" or "conjugate gradient" (the parameter-file names).
-  std::string
-  acceleration_name(Acceleration acceleration);
-
-  /// Inverse of acceleration_name(); throws std::invalid_argument listing
-  /// the names.
-  Acceleration
-  acceleration_from_name(const std::string &name);
-
-  /// Which pairs may pull: the shifted Signorini graph (tension down to
-  /// -f_c) applies to a pair only while this rule calls it "at contact".
-  enum class AdhesionRule : unsigned int
-  {
-    /// Any pair whose mid-step gap is below the tolerance, open or not.
-    /// Open pairs within the tolerance are captured (pulled shut), so the
-    /// results depend on h (docs/performance.md, adhesion-range study).
-    gap_tolerance,
-    /// A pair bonds when it carries a compressive impulse and stays bonded
-    /// until its gap exceeds the smallest gap of the bond (the overlap a
-    /// Moreau-Jean collision leaves, or 0) by the tolerance: the break
-    /// distance is the tolerance whatever the step. Never-touched pairs
-    /// never pull.
-    contact_history,
-    /// Contact history with the bond held at its reference gap: a bonded
-    /// pair's unilateral constraint is measured from the bond's smallest gap
-    /// instead of from max(0, gap), so it closes back to it. The velocity-
-    /// level constraint of a pressed pair that slides lets its gap creep by
-    /// ~(h v_t)^2 / (2 d) per step; under contact history that creep breaks
-    /// bonds that were never pulled open (at I = 0.01, eta = 10, h = 0.1 t0:
-    /// 4 % of the bonded contacts, docs/performance.md). Held, a bond opens
-    /// only when it is pulled at the adhesive limit.
-    held_bond
-  };
-
-  /// "gap tolerance", "contact history" or "held bond" (the parameter-file
-  /// names).
-  std::string
-  adhesion_rule_name(AdhesionRule rule);
-
-  /// Inverse of adhesion_rule_name(); throws std::invalid_argument listing
-  /// the names.
-  AdhesionRule
-  adhesion_rule_from_name(const std::string &name);
-
-  struct SolverSettings
-  {
-    double time_step = 1e-3;
-    double friction  = 0.4;
-    /// NLGS stops when the quadratic mean of the impulse changes of a sweep,
-    /// relative to the mean impulse, is below tolerance AND the largest one
-    /// is below max_to_mean_ratio * tolerance (the "QM/16" criterion: a
-    /// newly created contact cannot hide in the mean).
-    double       tolerance         = 1e-4;
-    double       max_to_mean_ratio = 16.7;
-    unsigned int max_sweeps        = 2000;
-    /// Alternate forward and backward sweeps (symmetric Gauss–Seidel).
-    bool alternate_directions = false;
-    /// Order of the contacts in a sweep. by_height sweeps them by the height
-    /// of the pair's midpoint (fixed at each Verlet rebuild): the load of a
-    /// wall then travels through the whole column in one sweep instead of
-    /// one random hop per sweep. by_index is the Verlet list's (i, j) order.
-    SweepOrder sweep_order = SweepOrder::by_height;
-    /// Over-relaxation of each local update, projected back onto the
-    /// Coulomb cone; 1 is plain NLGS.
-    double       relaxation   = 1.0;
-    Acceleration acceleration = Acceleration::none;
-    /// Verlet margin: pairs closer than this (gap) are kept; the list is
-    /// rebuilt when a disk has moved more than half of it.
-    double neighbour_margin = 0.2;
-    /// Pairs with a mid-step gap below this, or below this plus the
-    /// distance they close in one step at their free approach speed, enter
-    /// the contact problem (gap anticipation then decides whether they
-    /// carry an impulse). The Verlet margin must exceed the largest
-    /// distance a pair closes in one step.
-    double contact_alert = 0.05;
-    /// Share of an overlap (negative mid-step gap) that the Signorini
-    /// condition removes per step. 0 (default) is the pure max(0, g)
-    /// anticipation: no push-out, no energy injected; overlaps are then
-    /// bounded by what the mid-step prediction leaves, about
-    /// (1 - theta) h times the approach speed at impact, plus the drift
-    /// from the finite tolerance. A share s > 0 removes them but makes the
-    /// pair separate at up to s * overlap / (theta h).
-    double overlap_recovery = 0;
-    /// > 0: periodic in x with this length.
-    double periodic_width = 0;
-  };
-
-  /// Per-step NLGS report.
-  struct StepStatistics
-  {
-    unsigned int sweeps             = 0;
-    double       mean_residual      = 0; ///< quadratic mean, relative
-    double       max_residual       = 0; ///< maximum, relative
-    bool         converged          = true;
-    std::size_t  n_contacts         = 0; ///< contacts in the problem
-    std::size_t  n_active           = 0; ///< carrying a non-zero impulse
-    bool         rebuilt_neighbours = false;
-  };
-
-  /// Accumulated over the run; non-convergence is counted, never hidden.
-  struct SolverSummary
-  {
-    std::uint64_t steps                = 0;
-    std::uint64_t steps_not_converged  = 0;
-    std::uint64_t total_sweeps         = 0;
-    unsigned int  max_sweeps_in_a_step = 0;
-    double        worst_mean_residual  = 0;
-    double        worst_max_residual   = 0;
-    std::uint64_t neighbour_rebuilds   = 0;
-    /// Distribution of sweeps per step: entry k counts the steps that took
-    /// [2^k, 2^(k+1)) sweeps (the last entry: 2^15 and more).
-    std::array<std::uint64_t, 16> sweeps_histogram{};
-
-    void
-    add_step(unsigned int sweeps)
-    {
-      unsigned int k = 0;
-      while (k + 1 < sweeps_histogram.size() && (2u << k) <= sweeps)
-        ++k;
-      ++sweeps_histogram[k];
-    }
-
-    double
-    mean_sweeps_per_step() const
-    {
-      return steps ? double(total_sweeps) / steps : 0.0;
-    }
-  };
-
-  /// How the bonds of a history rule fare: contacts counted over every step
-  /// since the last reset_summary() (not part of the checkpoint).
-  struct BondStatistics
-  {
-    std::uint64_t bonded_contacts = 0; ///< contacts of a bonded pair
-    /// Of those, the ones past the break distance while their pair was
-    /// pressed (last normal impulse compressive): bonds lost to the creep
-    /// of a sliding pair's gap, not to a pull. AdhesionRule::held_bond
-    /// keeps them.
-    std::uint64_t lapsed_while_pressed = 0;
-  };
-
-  /// One line for the run log, e.g. "12000 steps, 210.3 sweeps/step (max
-  /// 2000), 3 steps (0.025%) NOT converged (worst residuals 2e-4 mean,
-  /// 4e-3 max), 310 neighbour rebuilds".
-  std::string
-  describe(const SolverSummary &summary);
-
-  /// The non-empty bins of the sweeps-per-step histogram as
-  /// "[lo,hi): share%" items, e.g. "[128,256): 61.2% [256,512): 38.8%".
-  std::string
-  describe_sweep_distribution(const SolverSummary &summary);
 
   /// Memory of the engine's arrays, for the performance notes.
   struct MemoryUse
@@ -254,12 +86,11 @@ namespace cohflow::dem
     enable_gravity(const Eigen::Vector2d &g);
 
     /// Turns adhesion on: f_c = 2 pi chi sqrt(R_i R_j) for the contacts
-    /// @p rule calls "at contact" (with @p gap_tolerance). chi = 0 still
-    /// runs the cohesive path (that is what the bit-identity test compares).
+    /// @p rule calls "at contact", with @p range its gap (gap tolerance or
+    /// break distance). chi = 0 still runs the cohesive path (that is what
+    /// the bit-identity test compares).
     void
-    enable_adhesion(double       chi,
-                    double       gap_tolerance,
-                    AdhesionRule rule = AdhesionRule::gap_tolerance);
+    enable_adhesion(double chi, double range, AdhesionRule rule);
 
     /// One Moreau–Jean step.
     void
@@ -319,21 +150,6 @@ namespace cohflow::dem
     {
       return body_.mass[body];
     }
-    double
-    inertia(std::size_t body) const
-    {
-      return body_.inertia[body];
-    }
-    double
-    disk_radius(std::size_t disk) const
-    {
-      return disk_.radius[disk];
-    }
-    std::size_t
-    body_of_disk(std::size_t disk) const
-    {
-      return disk_.body[disk];
-    }
     /// Kinetic energy of the force-driven dofs (imposed dofs excluded).
     double
     kinetic_energy() const;
@@ -390,7 +206,7 @@ namespace cohflow::dem
     double
     sweep_once();
 
-    // --- checkpoint ---------------------------------------------------
+    // --- checkpoint (contact_dynamics_checkpoint.cc) -------------------
     /// Binary state (bodies, disks, neighbour pairs with their warm-start
     /// impulses, contacts, time, statistics, settings, effects). Loading it
     /// into an engine continues bit-identically.
@@ -400,126 +216,6 @@ namespace cohflow::dem
     load_state(std::istream &in);
 
   private:
-    /// What an NLGS update reads and writes of a body, in one record: a
-    /// sweep visits the bodies in no particular order, and six separate
-    /// arrays cost six cache lines per body (docs/performance.md, "One NLGS
-    /// sweep").
-    struct BodyState
-    {
-      double vx = 0, vy = 0, omega = 0;
-      double inv_mass_x = 0, inv_mass_y = 0, inv_inertia = 0;
-    };
-
-    struct BodyArrays
-    {
-      std::vector<double>    x, y, angle;
-      std::vector<BodyState> hot;
-      std::vector<double>    x_mid, y_mid, angle_mid;
-      std::vector<double>    mass, inertia;
-      std::vector<double>    fx, fy, torque;
-      /// One disk at zero offset, isotropic translation mobility: its
-      /// contacts with another such body have W_nt = 0 exactly.
-      std::vector<std::uint8_t> simple_disk;
-      std::vector<std::uint8_t> is_cluster;
-      std::vector<std::uint8_t> mobile; ///< some dof is force-driven
-
-      /// @p f on each array and @p field on each BodyState member (as a
-      /// pointer to member), in the checkpoint's order: the members are
-      /// saved as the arrays they were before they were packed.
-      template <typename F, typename G>
-      void
-      for_each(F &&f, G &&field);
-    };
-
-    struct DiskArrays
-    {
-      std::vector<std::uint32_t> body;
-      std::vector<double>        radius, offset_x, offset_y;
-      std::vector<double>        x, y;         ///< mid-step, wrapped
-      std::vector<double>        ref_x, ref_y; ///< at the last pair build
-
-      template <typename F>
-      void
-      for_each(F &&f);
-    };
-
-    /// Verlet pairs, sorted by (i, j); they carry the warm-start impulses
-    /// and, under AdhesionRule::contact_history, the bond.
-    struct PairArrays
-    {
-      std::vector<std::uint32_t> i, j;
-      std::vector<double>        r_n, r_t;
-      /// Smallest mid-step gap since the bond formed (<= 0); +infinity for
-      /// an unbonded pair, -infinity for a bond broken inside the overlap.
-      std::vector<double> bond_gap;
-      /// The pairs in sweep order (SolverSettings::sweep_order).
-      std::vector<std::uint32_t> order;
-
-      template <typename F>
-      void
-      for_each(F &&f);
-    };
-
-    /// What an NLGS update reads and writes of a contact between two plain
-    /// disks, in one 80-B record: one stream through memory instead of
-    /// eleven arrays.
-    struct ContactState
-    {
-      std::uint32_t a = 0, b = 0;
-      double        nx = 0, ny = 0;
-      double        a_t = 0, b_t = 0; ///< tangential lever-arm terms
-      double        w_nn = 0, w_tt = 0;
-      double approach = 0; ///< anticipated gap closure, see overlap_recovery
-      double r_n = 0, r_t = 0;
-    };
-    /// What a general contact (a cluster or a body with direction-dependent
-    /// mobility) adds: zero for two plain disks, and read only for the
-    /// others, so that the disks' sweep streams 80 B per contact, not 112.
-    struct ContactCoupling
-    {
-      double a_n = 0, b_n = 0; ///< normal lever-arm terms
-      double w_nt = 0;
-    };
-
-    struct ContactArrays
-    {
-      std::vector<std::uint32_t>   pair;
-      std::vector<ContactState>    hot;
-      std::vector<ContactCoupling> coupling;
-      std::vector<std::uint8_t>    general;
-      std::vector<double>          cohesion; ///< f_c h (adhesion only)
-      std::vector<double>          gap;
-
-      /// @p f on each array and @p field(records, member) on each member of
-      /// the two records, in the checkpoint's order (that of the arrays
-      /// before the records were packed).
-      template <typename F, typename G>
-      void
-      for_each(F &&f, G &&field);
-    };
-
-    /// Scratch of the conjugate-gradient acceleration, per contact: the
-    /// last sweep's impulse change and the search direction.
-    struct ConjugateState
-    {
-      double dr_n = 0, dr_t = 0, p_n = 0, p_t = 0;
-    };
-    /// Per body: the velocities before the sweep and the direction's
-    /// velocity change M^-1 H^T p.
-    struct BodyDirection
-    {
-      double vx = 0, vy = 0, w = 0; ///< before the sweep
-      double px = 0, py = 0, pw = 0;
-
-      void
-      remember(const BodyState &v)
-      {
-        vx = v.vx;
-        vy = v.vy;
-        w  = v.omega;
-      }
-    };
-
     struct SweepResult
     {
       double      sum_dr2 = 0, max_dr2 = 0, sum_abs_rn = 0;
@@ -580,7 +276,7 @@ namespace cohflow::dem
     apply_impulse(const ContactGeometry &g, double dr_n, double dr_t);
     /// One NLGS sweep; with @p record (the acceleration), each contact first
     /// takes @p beta times its search direction and its impulse change is
-    /// kept in conjugate_.
+    /// recorded in conjugate_.
     template <bool adhesion, bool record = false>
     SweepResult
     sweep(bool forward, double beta = 0);
@@ -609,34 +305,13 @@ namespace cohflow::dem
     template <bool adhesion>
     bool
     iterate_conjugate(StepStatistics &stats);
-    /// Moves every body by @p beta times its share of the search direction
-    /// and updates that share to the last sweep's change plus the move.
-    void
-    correct_bodies(double beta);
-    template <bool adhesion, bool gravity>
-    void
-    step_with();
-    /// Whether a contact at mid-step @p gap pulls this step (adhesion on),
-    /// given its pair's bond_gap.
-    bool
-    adheres(double gap, double bond_gap) const;
-    /// Contact history or held bond: bonds are state of the pairs.
-    bool
-    bonds_have_history() const;
-    /// The gap the Signorini condition lets contact @p gap close this step
-    /// (approach = signorini_gap / (theta h)), given the bond_gap of a pair
-    /// that pulls this step (unbonded otherwise).
-    double
-    signorini_gap(double gap, double bond_gap) const;
     /// BondStatistics of a contact whose pair is bonded (finite bond_gap).
     void
     count_bond(bool pulls, double last_r_n);
+    /// The impulses into the pairs (the next step's warm start) and, with
+    /// adhesion, the bonds after the step (AdhesionLaw::bond_after_step).
     void
     store_impulses();
-    /// The contact-history state machine of one pair after the solve of
-    /// contact @p k at mid-step @p gap.
-    void
-    update_bond(double &bond_gap, double gap, std::size_t k) const;
     void
     finish_positions();
     double
@@ -644,24 +319,24 @@ namespace cohflow::dem
     bool
     converged(const SweepResult &r, StepStatistics &stats) const;
 
-    SolverSettings  settings_;
-    bool            adhesion_on_            = false;
-    double          chi_                    = 0;
-    double          adhesion_gap_tolerance_ = 0;
-    AdhesionRule    adhesion_rule_          = AdhesionRule::gap_tolerance;
-    bool            gravity_on_             = false;
+    SolverSettings settings_;
+    bool           adhesion_on_    = false;
+    double         chi_            = 0;
+    double         adhesion_range_ = 0; ///< the rule's gap
+    /// Consulted only with adhesion on; checkpoints store it either way.
+    AdhesionRule    adhesion_rule_ = AdhesionRule::gap_tolerance;
+    bool            gravity_on_    = false;
     Eigen::Vector2d gravity_{0, 0};
 
-    double                      time_        = 0;
-    bool                        pairs_valid_ = false;
-    BodyArrays                  body_;
-    DiskArrays                  disk_;
-    PairArrays                  pair_;
-    ContactArrays               contact_;
-    std::vector<ConjugateState> conjugate_;      ///< not part of the state
-    std::vector<BodyDirection>  body_direction_; ///< not part of the state
-    StepStatistics              last_step_;
-    SolverSummary               summary_;
-    BondStatistics              bonds_; ///< not part of the state
+    double                 time_        = 0;
+    bool                   pairs_valid_ = false;
+    storage::BodyArrays    body_;
+    storage::DiskArrays    disk_;
+    storage::PairArrays    pair_;
+    storage::ContactArrays contact_;
+    ConjugateGradient      conjugate_; ///< not part of the state
+    StepStatistics         last_step_;
+    SolverSummary          summary_;
+    BondStatistics         bonds_; ///< not part of the state
   };
 } // namespace cohflow::dem

@@ -3,8 +3,10 @@
 // Polydisperse disk sizes: diameters in [dmin, dmax] under one of the two
 // readings of the paper's "uniform distribution of particle volumes".
 
+#include <dem/enum_names.h>
+
+#include <array>
 #include <random>
-#include <string>
 #include <vector>
 
 namespace cohflow::dem
@@ -45,10 +47,16 @@ namespace cohflow::dem
   };
 
   /// "uniform area" / "uniform area fraction": the parameter-file names.
-  std::string
-  law_name(SizeDistribution::Law law);
-
-  /// Inverse of law_name(); throws std::invalid_argument listing the names.
-  SizeDistribution::Law
-  law_from_name(const std::string &name);
+  template <>
+  struct EnumNames<SizeDistribution::Law>
+  {
+    static constexpr const char *noun = "size distribution";
+    static constexpr std::array<NamedValue<SizeDistribution::Law>, 2>
+    rows()
+    {
+      return {{{SizeDistribution::Law::uniform_area, "uniform area"},
+               {SizeDistribution::Law::uniform_area_fraction,
+                "uniform area fraction"}}};
+    }
+  };
 } // namespace cohflow::dem
