@@ -224,6 +224,8 @@ namespace cohflow::dem
 
     std::size_t
     add_body(const Eigen::Vector2d &position, double mass, double inertia);
+    double
+    wrap_x(double x) const;
     void
     predict_midpoint();
     /// Offset of disk @p d from its body's centre at the mid-step angle.
@@ -260,6 +262,15 @@ namespace cohflow::dem
     template <bool adhesion>
     void
     build_contacts();
+    /// BondStatistics of a contact whose pair is bonded (finite bond_gap).
+    void
+    count_bond(bool pulls, double last_r_n);
+
+    // --- NLGS (contact_dynamics_nlgs.cc) -------------------------------
+    /// The warm-start impulses (the contacts' r at the build) onto the
+    /// bodies' free velocities.
+    void
+    apply_warm_start();
     /// What the sweep needs of a contact's geometry, in registers.
     struct ContactGeometry
     {
@@ -296,28 +307,29 @@ namespace cohflow::dem
     template <bool adhesion, bool record, bool relaxed, bool general>
     void
     update_contact(std::size_t k, const SweepFactors &f, SweepResult &result);
-    template <bool adhesion>
+    /// NLGS to convergence or max_sweeps; last_step() and summary() tell.
     void
     solve_contact_problem();
+    /// The iteration the settings ask for; true if converged.
+    template <bool adhesion>
+    bool
+    iterate(StepStatistics &stats);
     template <bool adhesion>
     bool
     iterate_plain(StepStatistics &stats);
     template <bool adhesion>
     bool
     iterate_conjugate(StepStatistics &stats);
-    /// BondStatistics of a contact whose pair is bonded (finite bond_gap).
-    void
-    count_bond(bool pulls, double last_r_n);
+    bool
+    converged(const SweepResult &r, StepStatistics &stats) const;
+
+    // --- after the solve -------------------------------------------------
     /// The impulses into the pairs (the next step's warm start) and, with
     /// adhesion, the bonds after the step (AdhesionLaw::bond_after_step).
     void
     store_impulses();
     void
     finish_positions();
-    double
-    wrap_x(double x) const;
-    bool
-    converged(const SweepResult &r, StepStatistics &stats) const;
 
     SolverSettings settings_;
     bool           adhesion_on_    = false;
