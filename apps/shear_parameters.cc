@@ -201,9 +201,15 @@ namespace cohflow::apps
     prm.declare_entry("Adhesion gap tolerance",
                       str(d.adhesion_gap_tolerance),
                       Patterns::Double(0),
-                      "Gap in d of the Adhesion rule: pairs within it are "
-                      "\"at contact\" (gap tolerance) or a bond breaks "
-                      "beyond it (contact history, held bond).");
+                      "The break distance delta in d, a material parameter "
+                      "like the friction: under contact history (and held "
+                      "bond) a bond breaks once its gap exceeds its "
+                      "smallest gap by delta, so its breaking work is fc "
+                      "delta; under gap tolerance pairs within delta are "
+                      "\"at contact\". The cohesive rheology depends on it "
+                      "(docs/break_distance.md): it is recorded with every "
+                      "shear result and table, and tables of different "
+                      "delta are never combined.");
     prm.declare_entry(
       "Adhesion rule",
       dem::name_of(d.adhesion_rule),

@@ -1,5 +1,6 @@
 #include <coupling/hdf5.h>
 #include <coupling/material.h>
+#include <dem/adhesion_rule.h>
 #include <dem/shear_cell.h>
 #include <dem/size_distribution.h>
 
@@ -48,9 +49,9 @@ namespace cohflow::coupling
   {
     GrainMaterial m;
     m.size_ratio        = cell.size_ratio;
-    m.size_distribution = dem::law_name(cell.size_law);
+    m.size_distribution = dem::name_of(cell.size_law);
     m.friction          = cell.friction;
-    m.adhesion_rule     = dem::adhesion_rule_name(cell.adhesion_rule);
+    m.adhesion_rule     = dem::name_of(cell.adhesion_rule);
     m.break_distance    = cell.adhesion_gap_tolerance;
     return m;
   }
