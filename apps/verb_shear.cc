@@ -374,6 +374,9 @@ namespace cohflow::apps
             << "shear wall time (this session): " << shear_seconds << " s, CPU "
             << run.session_cpu_seconds() << " s for "
             << cell().strain() - run.session_start_strain() << " strain\n"
+            << "compaction NLGS: " << cell().compaction_summary().steps
+            << " steps, " << cell().compaction_summary().mean_sweeps_per_step()
+            << " sweeps/step\n"
             << "NLGS: " << t.steps << " steps, " << t.mean_sweeps_per_step()
             << " sweeps/step, max " << t.max_sweeps_in_a_step << ", "
             << t.steps_not_converged << " steps not converged\n"

@@ -118,12 +118,6 @@ namespace cohflow::dem
     void
     prepare(const Observer &progress = {});
 
-    bool
-    is_prepared() const
-    {
-      return prepared_;
-    }
-
     /// One time step of the shear run.
     void
     advance();
@@ -245,11 +239,6 @@ namespace cohflow::dem
     }
     std::vector<std::string>
     active_effects() const;
-    const ShearCellParameters &
-    parameters() const
-    {
-      return parameters_;
-    }
     /// The engine, for benchmarks and diagnostics.
     ContactDynamics &
     engine()
