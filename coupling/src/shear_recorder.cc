@@ -65,6 +65,7 @@ namespace cohflow::coupling
     max_sweeps        = 0;
     worst_error       = 0;
     stress.reset();
+    network.reset();
   }
 
   bool
@@ -75,6 +76,7 @@ namespace cohflow::coupling
     max_sweeps       = std::max(max_sweeps, step.sweeps);
     worst_error      = std::max(worst_error, step.max_residual);
     stress.add(snapshot);
+    network.add(snapshot);
     if (cell.strain() < (records.size() + 1) * interval)
       return false;
     take_record(cell, snapshot);
@@ -86,11 +88,13 @@ namespace cohflow::coupling
   ShearRecorder::take_record(const dem::ShearCell &cell,
                              const dem::Snapshot  &snapshot)
   {
-    const dem::CellMeasurement m =
-      dem::measure(snapshot, settings, stress.mean());
-    NamedValues  values          = record_columns(cell.strain(), m);
-    const auto  &total           = cell.summary();
-    const double steps           = double(total.steps - steps0);
+    dem::CellMeasurement m  = dem::measure(snapshot, settings, stress.mean());
+    m.interval_connectivity = network.connectivity(snapshot,
+                                                   m.control_volume,
+                                                   settings.force_threshold);
+    NamedValues  values     = record_columns(cell.strain(), m);
+    const auto  &total      = cell.summary();
+    const double steps      = double(total.steps - steps0);
     const double solver_values[] = {
       dem::invariants(m.instant_stress).p,
       cell.nominal_inertial_number(),

@@ -185,6 +185,59 @@ namespace cohflow::dem
     return result;
   }
 
+  namespace
+  {
+    std::uint64_t
+    pair_key(std::size_t i, std::size_t j)
+    {
+      return (std::uint64_t(std::min(i, j)) << 32) | std::max(i, j);
+    }
+  } // namespace
+
+  void
+  IntervalNetwork::add(const Snapshot &snapshot)
+  {
+    for (const auto &c : snapshot.contacts)
+      force_sum[pair_key(c.i, c.j)] += c.force().norm();
+    ++steps;
+  }
+
+  void
+  IntervalNetwork::reset()
+  {
+    force_sum.clear();
+    steps = 0;
+  }
+
+  Connectivity
+  IntervalNetwork::connectivity(const Snapshot &snapshot,
+                                const Band     &band,
+                                double          relative_threshold) const
+  {
+    double mean = 0;
+    for (const auto &[key, sum] : force_sum)
+      mean += sum;
+    if (!force_sum.empty())
+      mean /= force_sum.size();
+    // The interval's bearing pairs as contacts of the last snapshot, for
+    // the snapshot rule's count.
+    Snapshot pairs;
+    pairs.position = snapshot.position;
+    pairs.is_wall  = snapshot.is_wall;
+    pairs.radius   = snapshot.radius;
+    std::vector<bool> bearing;
+    for (const auto &[key, sum] : force_sum)
+      if (mean > 0 && sum > relative_threshold * mean)
+        {
+          ContactRecord c;
+          c.i = std::size_t(key >> 32);
+          c.j = std::size_t(key & 0xffffffffu);
+          pairs.contacts.push_back(c);
+          bearing.push_back(true);
+        }
+    return dem::connectivity(pairs, band, bearing);
+  }
+
   Fabric
   fabric(const std::vector<Eigen::Vector2d> &normals)
   {

@@ -367,3 +367,63 @@ TEST(Measurements, StressAverageIsTheMeanOverSnapshots)
   average.reset();
   EXPECT_EQ(average.n(), 0u);
 }
+
+TEST(Measurements, AnIntervalNetworkCountsACollisionWhateverTheStep)
+{
+  // Disks 2-3 in an enduring contact (force 1 every step); disks 3-4
+  // collide once with impulse J = 0.2 (force J / h in one step). Over an
+  // interval T = 1 split into 10 steps (h = 0.1) or 100 (h = 0.01) the
+  // collision's mean force is J / T = 0.2 both times, above the threshold:
+  // Z = 4 contacts / 3 disks for either h, while a snapshot sees the
+  // collision in one step of n.
+  for (const unsigned int n : {10u, 100u})
+    {
+      const double    h = 1.0 / n;
+      IntervalNetwork network;
+      for (unsigned int step = 0; step < n; ++step)
+        {
+          Snapshot s = walled_cell();
+          add_disk(s, 2, 4, 0.5);
+          add_disk(s, 3, 4, 0.5);
+          add_disk(s, 4, 4, 0.5);
+          add_contact(s, 2, 3, 1.0, 0);
+          if (step == n / 2)
+            add_contact(s, 3, 4, 0.2 / h, 0);
+          else
+            add_contact(s, 3, 4, 0, 0); // listed, not bearing
+          network.add(s);
+          if (step + 1 == n)
+            {
+              const Band         cv = control_volume(s, 1.0);
+              const Connectivity c  = network.connectivity(s, cv, 1e-3);
+              EXPECT_EQ(network.n_steps(), n);
+              EXPECT_EQ(c.n_disks, 3u);
+              EXPECT_DOUBLE_EQ(c.coordination, 4.0 / 3) << "h = " << h;
+              EXPECT_DOUBLE_EQ(c.floating_fraction, 2.0 / 3);
+              // The last snapshot alone misses the collision.
+              EXPECT_DOUBLE_EQ(
+                connectivity(s, cv, force_bearing(s, 1e-3)).coordination,
+                2.0 / 3);
+            }
+        }
+      network.reset();
+      EXPECT_EQ(network.n_steps(), 0u);
+    }
+}
+
+TEST(Measurements, AnIntervalNetworkIgnoresPairsBelowTheThreshold)
+{
+  // A pair with a mean force below 1e-3 of the mean over the pairs does
+  // not bear, as in a snapshot.
+  IntervalNetwork network;
+  Snapshot        s = walled_cell();
+  add_disk(s, 2, 4, 0.5);
+  add_disk(s, 3, 4, 0.5);
+  add_disk(s, 4, 4, 0.5);
+  add_contact(s, 2, 3, 1.0, 0);
+  add_contact(s, 3, 4, 1e-6, 0);
+  network.add(s);
+  network.add(s);
+  const Connectivity c = network.connectivity(s, control_volume(s, 1.0), 1e-3);
+  EXPECT_DOUBLE_EQ(c.coordination, 2.0 / 3);
+}

@@ -60,6 +60,7 @@ namespace cohflow::coupling
     double                   interval;
     ShearTimeSeries          records;
     dem::StressAverage       stress;
+    dem::IntervalNetwork     network; ///< the interval's Z and floating
     // NLGS totals at the start of the interval, and its extremes.
     std::uint64_t steps0 = 0, sweeps0 = 0, failures0 = 0;
     unsigned int  max_sweeps  = 0;

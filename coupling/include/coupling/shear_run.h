@@ -23,7 +23,8 @@ namespace cohflow::coupling
   using NamedValues = std::vector<std::pair<std::string, double>>;
 
   /// The standard columns of one record: time, strain, the stress tensor,
-  /// p, q, q/p, packing fraction, Z, floating fraction, a_c, theta_c, the
+  /// p, q, q/p, packing fraction, Z and floating fraction (of the snapshot
+  /// and, "_interval", of the record interval's network), a_c, theta_c, the
   /// measured shear rate, I and eta, the profile fit's R^2, the gap height
   /// and the control volume.
   NamedValues

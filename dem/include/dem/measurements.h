@@ -30,6 +30,8 @@
 #include <dem/snapshot.h>
 
 #include <cstddef>
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -120,6 +122,43 @@ namespace cohflow::dem
   connectivity(const Snapshot          &snapshot,
                const Band              &band,
                const std::vector<bool> &bearing);
+
+  /// The force network of a time interval: per pair of disks, the mean of
+  /// |f| over the interval's steps (the steps added). A rigid collision
+  /// carries its impulse J within one step whatever the step h, so the
+  /// pair it joins has the mean force J / T over an interval T for every h,
+  /// while a single snapshot sees it with a probability ~ h / T: Z and the
+  /// floating fraction of this network do not depend on h (they depend on
+  /// the interval, stated with them), those of a snapshot do.
+  class IntervalNetwork
+  {
+  public:
+    void
+    add(const Snapshot &snapshot);
+
+    void
+    reset();
+
+    std::size_t
+    n_steps() const
+    {
+      return steps;
+    }
+
+    /// Z and floating fraction of the pairs whose mean force exceeds
+    /// @p relative_threshold times the mean over the interval's pairs
+    /// (force_bearing()'s rule on the interval's means), over the
+    /// non-wall disks of @p snapshot (the interval's last) centred in
+    /// @p band.
+    Connectivity
+    connectivity(const Snapshot &snapshot,
+                 const Band     &band,
+                 double          relative_threshold) const;
+
+  private:
+    std::unordered_map<std::uint64_t, double> force_sum; ///< by pair
+    std::size_t                               steps = 0;
+  };
 
   struct Fabric
   {
@@ -273,14 +312,17 @@ namespace cohflow::dem
     Eigen::Matrix2d  instant_stress = Eigen::Matrix2d::Zero();
     StressInvariants invariants;
     double           packing_fraction = 0;
-    Connectivity     connectivity;
-    Fabric           fabric;
-    VelocityProfile  profile;             ///< between the wall surfaces
-    LinearFit        profile_fit;         ///< over the control volume
-    double           inertial_number = 0; ///< from the measured slope, sigma_n
-    double           adhesion_index  = 0; ///< with the measured p
-    Band             gap;                 ///< between the wall surfaces
-    Band             control_volume;
+    Connectivity     connectivity; ///< of the snapshot's force network
+    /// Of the record interval's network (IntervalNetwork): set by the
+    /// recorder, which sees the interval's steps.
+    Connectivity    interval_connectivity;
+    Fabric          fabric;
+    VelocityProfile profile;             ///< between the wall surfaces
+    LinearFit       profile_fit;         ///< over the control volume
+    double          inertial_number = 0; ///< from the measured slope, sigma_n
+    double          adhesion_index  = 0; ///< with the measured p
+    Band            gap;                 ///< between the wall surfaces
+    Band            control_volume;
   };
 
   /// All measurements of one snapshot, the stress from its own forces.
