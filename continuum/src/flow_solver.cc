@@ -73,13 +73,6 @@ namespace cohflow::continuum
     FlowSummary
     run(const OutputSettings &output);
 
-    void
-    set_reference(const std::string &name, std::function<double(double)> f)
-    {
-      reference.name     = name;
-      reference.velocity = std::move(f);
-    }
-
   private:
     void
     start_run(const OutputSettings &output);
@@ -1084,13 +1077,6 @@ namespace cohflow::continuum
   {}
 
   FlowSolver::~FlowSolver() = default;
-
-  void
-  FlowSolver::set_reference(const std::string            &name,
-                            std::function<double(double)> velocity)
-  {
-    impl->set_reference(name, std::move(velocity));
-  }
 
   FlowSummary
   FlowSolver::run(const OutputSettings &output)

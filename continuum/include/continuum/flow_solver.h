@@ -14,7 +14,6 @@
 
 #include <mpi.h>
 
-#include <functional>
 #include <memory>
 #include <string>
 
@@ -31,11 +30,6 @@ namespace cohflow::continuum
                const coupling::Rheology &law,
                MPI_Comm                  communicator = MPI_COMM_WORLD);
     ~FlowSolver();
-
-    /// Replaces the scene's reference u(s) (closed form or semi-analytic).
-    void
-    set_reference(const std::string            &name,
-                  std::function<double(double)> velocity);
 
     /// Solves, and writes the output files (profile, summary, coverage,
     /// ParaView) unless told not to.
