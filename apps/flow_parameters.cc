@@ -333,8 +333,34 @@ namespace cohflow::apps
     discretization.parse_parameters(prm);
     nonlinear.parse_parameters(prm);
 
+    refuse_ignored_adhesion();
     law = build_law();
     refuse_what_cannot_flow();
+  }
+
+  // The laws without an adhesion index (mu(I); constant cohesion, whose c
+  // is the Cohesion entry) never read fc: a nonzero Adhesion force would be
+  // ignored without a word, and the run would not be the cohesive flow the
+  // file describes.
+  void
+  FlowParameters::refuse_ignored_adhesion() const
+  {
+    const std::string &model = rheology.model;
+    if (!(grains.grains.adhesion_force > 0) ||
+        (model != "mu(I)" && model != "constant cohesion"))
+      return;
+    throw ParameterError(
+      {"Rheology"},
+      "Model",
+      "Model = " + model +
+        " does not use the grains' adhesion force, but Grains/Adhesion "
+        "force = " +
+        str(grains.grains.adhesion_force) +
+        " N/m is set: use a cohesive model (cohesive mu(I), DEM table fit, "
+        "DEM table) or set Grains/Adhesion force = 0" +
+        (model == "constant cohesion" ?
+           " (this law's cohesion is Rheology/Cohesion)" :
+           ""));
   }
 
   // The law's values are checked first: the scene's check needs the law.

@@ -99,5 +99,9 @@ namespace cohflow::apps
     build_law() const;
     void
     refuse_what_cannot_flow() const;
+    /// Refuses a law that does not read fc (mu(I), constant cohesion)
+    /// with a nonzero Grains/Adhesion force.
+    void
+    refuse_ignored_adhesion() const;
   };
 } // namespace cohflow::apps

@@ -1,5 +1,7 @@
 // `cohflow flow scene.prm`: a fully developed continuum flow in a scene
 // chosen by name (continuum/flow_scene.h) with the rheology chosen by name.
+#include <deal.II/base/mpi.h>
+
 #include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
 
@@ -49,12 +51,22 @@ namespace cohflow::apps
         continuum::FlowSolver solver(parameters.problem(), *parameters.law);
         const auto            result =
           solver.run({context.output.path(), context.quiet, true});
-        if (!context.quiet)
+        const bool root =
+          dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
+        if (!context.quiet && root)
           std::cout << "outputs in " << context.output.path().string()
                     << ": profile.png, profile.csv, summary.json, "
                        "summary.txt, solution.pvd"
                     << std::endl;
-        return result.converged ? 0 : 1;
+        if (result.converged)
+          return 0;
+        // Exit 1 says why, also under --quiet (the diagnosis names the
+        // residual reached, a stagnation, a flow curve without a steady
+        // flow).
+        if (root)
+          std::cerr << "cohflow flow: not converged: " << result.diagnosis
+                    << std::endl;
+        return 1;
       }
 
     private:

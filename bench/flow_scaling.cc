@@ -35,6 +35,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -190,7 +191,7 @@ main(int argc, char **argv)
             s.final_nonlinear_solve_time / s.one_linear_solve_time,
             s.final_nonlinear_solve_cpu_time / s.one_linear_solve_cpu_time,
             cpu,
-            s.reference_l2_error,
+            s.reference_l2_error.value_or(std::nan("")),
             s.converged ? 1 : 0,
             s.final_nonlinear_solve_cpu_time,
             s.one_linear_solve_cpu_time,

@@ -861,7 +861,11 @@ namespace cohflow::continuum
                                                           cellwise,
                                                           VectorTools::L2_norm);
     summary.reference = reference.name;
-    summary.reference_l2_error = norm > 0 ? error / norm : error;
+    // A reference that does not flow (u_ref = 0) has no relative error, and
+    // one without a steady state is no solution to compare with.
+    summary.reference_l2_error.reset();
+    if (norm > 0 && !reference.profile.no_steady_flow)
+      summary.reference_l2_error = error / norm;
   }
 
   // The step-57 process_solution: the profile, flux, surface velocity, the
@@ -945,6 +949,7 @@ namespace cohflow::continuum
     summary.scene     = scene->name();
     summary.rheology  = law.name();
     summary.material  = inherited_material(law);
+    summary.names     = scene->summary_names();
     summary.n_ranks   = Utilities::MPI::n_mpi_processes(comm);
     summary.epsilon   = problem.solver.regularization;
     summary.diagnosis = diagnose_before_solving(law, reference.profile);
@@ -1016,14 +1021,15 @@ namespace cohflow::continuum
       summary.diagnosis +=
         "Newton did not reach |R|/|F| <= " + format_number(tolerance) +
         " (reached " + format_number(summary.final_residual) + "). ";
-    else if (summary.final_residual > tolerance)
+    else if (summary.converged_at_roundoff_floor)
       summary.diagnosis +=
-        "converged to the round-off floor: |R|/|F| = " +
-        format_number(summary.final_residual) + " is above the tolerance " +
-        format_number(tolerance) +
-        " but below the residual of the exact discrete solution rounded to "
-        "doubles (" +
-        format_number(summary.roundoff_floor) + "). ";
+        "converged to the round-off floor (" +
+        format_number(summary.roundoff_floor) +
+        "): |R|/|F| = " + format_number(summary.final_residual) +
+        " is above the tolerance " + format_number(tolerance) +
+        " but within a factor 2 of the residual that the exact discrete "
+        "solution has once rounded to doubles, which no iteration can "
+        "reduce. ";
     if (!summary.flowing)
       summary.diagnosis += "no flow: the stress is below the yield stress "
                            "through the whole layer (plug thicker than the "

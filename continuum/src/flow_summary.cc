@@ -1,8 +1,12 @@
 // The summary's formats: plain C++, no deal.II (cheap TU).
 #include <continuum/flow_summary.h>
 
+#include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace cohflow::continuum
 {
@@ -13,66 +17,89 @@ namespace cohflow::continuum
     {
       std::string out = "\"";
       for (char c : s)
-        out +=
-          (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+        if (c == '"' || c == '\\')
+          out += std::string("\\") + c;
+        else if (static_cast<unsigned char>(c) < 0x20)
+          {
+            char escaped[8];
+            std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+            out += escaped;
+          }
+        else
+          out += c;
       return out + "\"";
+    }
+
+    /// A number (10 digits), or null for none or a non-finite one (JSON
+    /// has no NaN or infinity).
+    std::string
+    json_number(const std::optional<double> &x)
+    {
+      if (!x || !std::isfinite(*x))
+        return "null";
+      std::ostringstream out;
+      out << std::setprecision(10) << *x;
+      return out.str();
     }
   } // namespace
 
+  // Every number through json_number(): a non-finite one (a stopped
+  // iteration's residual) or a missing one is null, so that the file stays
+  // JSON.
   std::string
   FlowSummary::to_json() const
   {
-    std::ostringstream out;
-    out << std::setprecision(10);
-    out << "{\n"
-        << "  \"scene\": " << quoted(scene) << ",\n"
-        << "  \"rheology\": " << quoted(rheology) << ",\n"
-        << "  \"material\": " << quoted(material) << ",\n"
-        << "  \"ranks\": " << n_ranks << ",\n"
-        << "  \"cells\": " << n_cells << ",\n"
-        << "  \"dofs\": " << n_dofs << ",\n"
-        << "  \"converged\": " << (converged ? "true" : "false") << ",\n"
-        << "  \"flowing\": " << (flowing ? "true" : "false") << ",\n"
-        << "  \"diagnosis\": " << quoted(diagnosis) << ",\n"
-        << "  \"regularization_epsilon\": " << epsilon << ",\n"
-        << "  \"flux\": " << flux << ",\n"
-        << "  \"surface_velocity\": " << surface_velocity << ",\n"
-        << "  \"plug_thickness\": " << plug_thickness << ",\n"
-        << "  \"reference\": " << quoted(reference) << ",\n"
-        << "  \"reference_l2_error\": " << reference_l2_error << ",\n"
-        << "  \"reference_surface_velocity\": " << reference_surface_velocity
-        << ",\n"
-        << "  \"reference_plug_thickness\": " << reference_plug_thickness
-        << ",\n"
-        << "  \"reference_flux\": " << reference_flux << ",\n"
-        << "  \"picard_iterations\": " << picard_iterations << ",\n"
-        << "  \"newton_iterations\": " << newton_iterations << ",\n"
-        << "  \"newton_iterations_last_stage\": "
-        << newton_iterations_last_stage << ",\n"
-        << "  \"linear_solves\": " << linear_solves << ",\n"
-        << "  \"linear_iterations\": " << linear_iterations << ",\n"
-        << "  \"final_residual\": " << final_residual << ",\n"
-        << "  \"roundoff_floor\": " << roundoff_floor << ",\n"
-        << "  \"ic_clamped_points\": " << ic_clamped_points << ",\n"
-        << "  \"nonlinear_solve_time\": " << nonlinear_solve_time << ",\n"
-        << "  \"linear_solve_time\": " << linear_solve_time << ",\n"
-        << "  \"continuation_stages\": " << continuation_stages << ",\n"
-        << "  \"amg_setups\": " << amg_setups << ",\n"
-        << "  \"truncated_linear_solves\": " << truncated_linear_solves << ",\n"
-        << "  \"energy_steps\": " << energy_steps << ",\n"
-        << "  \"energy_fallbacks\": " << energy_fallbacks << ",\n"
-        << "  \"final_nonlinear_solve_time\": " << final_nonlinear_solve_time
-        << ",\n"
-        << "  \"one_linear_solve_time\": " << one_linear_solve_time << ",\n"
-        << "  \"final_nonlinear_solve_cpu_time\": "
-        << final_nonlinear_solve_cpu_time << ",\n"
-        << "  \"one_linear_solve_cpu_time\": " << one_linear_solve_cpu_time
-        << ",\n"
-        << "  \"one_linear_solve_iterations\": " << one_linear_solve_iterations
-        << ",\n"
-        << "  \"wall_time\": " << wall_time << "\n"
-        << "}\n";
-    return out.str();
+    const auto flag  = [](bool b) { return std::string(b ? "true" : "false"); };
+    const auto count = [](auto n) { return std::to_string(n); };
+    const std::vector<std::pair<const char *, std::string>> fields = {
+      {"scene", quoted(scene)},
+      {"rheology", quoted(rheology)},
+      {"material", quoted(material)},
+      {"ranks", count(n_ranks)},
+      {"cells", count(n_cells)},
+      {"dofs", count(n_dofs)},
+      {"converged", flag(converged)},
+      {"converged_at_roundoff_floor", flag(converged_at_roundoff_floor)},
+      {"flowing", flag(flowing)},
+      {"diagnosis", quoted(diagnosis)},
+      {"regularization_epsilon", json_number(epsilon)},
+      {"flux", json_number(flux)},
+      {"surface_velocity", json_number(surface_velocity)},
+      {"surface_velocity_name", quoted(names.velocity)},
+      {"plug_thickness", json_number(plug_thickness)},
+      {"plug_thickness_name", quoted(names.plug)},
+      {"reference", quoted(reference)},
+      {"reference_l2_error", json_number(reference_l2_error)},
+      {"reference_surface_velocity", json_number(reference_surface_velocity)},
+      {"reference_plug_thickness", json_number(reference_plug_thickness)},
+      {"reference_flux", json_number(reference_flux)},
+      {"picard_iterations", count(picard_iterations)},
+      {"newton_iterations", count(newton_iterations)},
+      {"newton_iterations_last_stage", count(newton_iterations_last_stage)},
+      {"linear_solves", count(linear_solves)},
+      {"linear_iterations", count(linear_iterations)},
+      {"final_residual", json_number(final_residual)},
+      {"roundoff_floor", json_number(roundoff_floor)},
+      {"ic_clamped_points", count(ic_clamped_points)},
+      {"nonlinear_solve_time", json_number(nonlinear_solve_time)},
+      {"linear_solve_time", json_number(linear_solve_time)},
+      {"continuation_stages", count(continuation_stages)},
+      {"amg_setups", count(amg_setups)},
+      {"truncated_linear_solves", count(truncated_linear_solves)},
+      {"energy_steps", count(energy_steps)},
+      {"energy_fallbacks", count(energy_fallbacks)},
+      {"final_nonlinear_solve_time", json_number(final_nonlinear_solve_time)},
+      {"one_linear_solve_time", json_number(one_linear_solve_time)},
+      {"final_nonlinear_solve_cpu_time",
+       json_number(final_nonlinear_solve_cpu_time)},
+      {"one_linear_solve_cpu_time", json_number(one_linear_solve_cpu_time)},
+      {"one_linear_solve_iterations", count(one_linear_solve_iterations)},
+      {"wall_time", json_number(wall_time)}};
+    std::string out = "{\n";
+    for (std::size_t i = 0; i < fields.size(); ++i)
+      out += std::string("  \"") + fields[i].first + "\": " + fields[i].second +
+             (i + 1 < fields.size() ? ",\n" : "\n");
+    return out + "}\n";
   }
 
   std::string
@@ -84,19 +111,27 @@ namespace cohflow::continuum
         << n_cells << " cells, " << n_ranks << " rank(s)\n";
     if (!material.empty())
       out << "  material (from the table): " << material << "\n";
-    out << "  converged " << (converged ? "yes" : "NO") << ", flowing "
-        << (flowing ? "yes" : "no") << ", |R|/|F| = " << final_residual << "\n"
+    out << "  converged " << (converged ? "yes" : "NO");
+    if (converged && converged_at_roundoff_floor)
+      out << " (to the round-off floor " << std::setprecision(3)
+          << roundoff_floor << std::setprecision(6) << ")";
+    out << ", flowing " << (flowing ? "yes" : "no")
+        << ", |R|/|F| = " << final_residual << "\n"
         << "  Picard " << picard_iterations << ", Newton " << newton_iterations
         << " (last stage " << newton_iterations_last_stage << "), "
         << linear_solves << " linear solves, " << linear_iterations
         << " CG iterations\n"
-        << "  flux " << flux << ", surface velocity " << surface_velocity
-        << " m/s, plug thickness " << plug_thickness << " m\n";
+        << "  flux " << flux << ", " << names.velocity << " "
+        << surface_velocity << " m/s, " << names.plug << " " << plug_thickness
+        << " m\n";
     if (!reference.empty())
-      out << "  reference (" << reference << "): relative L2 error "
-          << reference_l2_error << ", surface velocity "
-          << reference_surface_velocity << ", plug " << reference_plug_thickness
-          << "\n";
+      {
+        out << "  reference (" << reference << "): ";
+        if (reference_l2_error)
+          out << "relative L2 error " << *reference_l2_error << ", ";
+        out << names.velocity << " " << reference_surface_velocity << ", "
+            << names.plug << " " << reference_plug_thickness << "\n";
+      }
     out << "  time: nonlinear solve " << nonlinear_solve_time
         << " s (linear solves " << linear_solve_time << " s), wall "
         << wall_time << " s\n";

@@ -217,7 +217,7 @@ namespace cohflow::continuum
             matrix_safeguarded = counts.safeguarded;
           }
         step.safeguarded = matrix_safeguarded;
-        if (below_roundoff_floor(r, tolerance))
+        if (reached_roundoff_floor(r))
           break;
         const double forcing =
           forcing_terms.next(mode == Linearization::newton && newton > 0,
@@ -260,21 +260,37 @@ namespace cohflow::continuum
       log.summary.roundoff_floor = roundoff_floor();
     log.summary.newton_iterations_last_stage = newton;
     log.summary.final_residual               = r;
+    log.summary.converged_at_roundoff_floor  = at_roundoff_floor;
     ++log.summary.continuation_stages;
     return r <= tolerance || at_roundoff_floor;
   }
 
-  // Near the tolerance: is it attainable at all? (cheap: one pass over the
-  // matrix).
+  // Has ||R|| reached the round-off floor of the current iterate, where no
+  // iteration can reduce it? Asked before every step, wherever the floor
+  // lies: with a stiff plug (viscosity tau_y/epsilon) it can sit far above
+  // the tolerance, 2.4e-5 on the default scene at epsilon = 1e-7 and
+  // 1.5e-5 at epsilon = 1e-5 with 6 refinements, where a test only below
+  // 100 tolerance let Newton wander at the floor for its 40 steps on every
+  // continuation stage and report failure. Cheap: one pass over the
+  // matrix's entries (no assembly, no rheology evaluation).
+  //
+  // roundoff_margin: the floor is the expected residual of the exact
+  // discrete solution rounded to doubles; the iterates that reach it
+  // scatter about it (measured: |R|/|F| between 0.78 and 1.04 times the
+  // estimate over 40 steps at the floor, default scene at epsilon = 1e-7;
+  // 1.05 in a case reported stalled), and the assembly's own rounding adds
+  // to it. A factor 2 admits that scatter; a residual that Newton can still
+  // reduce near the solution falls by far more than 2 in one step, so the
+  // test stops the iteration at most one step early, at a residual of the
+  // floor's size.
   bool
-  NonlinearSolver::below_roundoff_floor(const double r, const double tolerance)
+  NonlinearSolver::reached_roundoff_floor(const double r)
   {
-    if (!(r < 100 * tolerance))
+    constexpr double roundoff_margin = 2;
+    log.summary.roundoff_floor       = roundoff_floor();
+    if (!(r <= roundoff_margin * log.summary.roundoff_floor))
       return false;
-    log.summary.roundoff_floor = roundoff_floor();
-    if (!(r <= log.summary.roundoff_floor))
-      return false;
-    log.pcout << "    |R|/|F| = " << r << " is below the round-off floor "
+    log.pcout << "    |R|/|F| = " << r << " has reached the round-off floor "
               << log.summary.roundoff_floor << ": converged" << std::endl;
     at_roundoff_floor = true;
     return true;

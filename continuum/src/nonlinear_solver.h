@@ -150,7 +150,7 @@ namespace cohflow::continuum
                     double       tolerance,
                     unsigned int max_newton_steps);
     bool
-    below_roundoff_floor(double r, double tolerance);
+    reached_roundoff_floor(double r);
     std::optional<double>
     take_step(Linearization  mode,
               Linearization  next_mode,

@@ -217,10 +217,19 @@ namespace cohflow::coupling
                              double       I_max,
                              unsigned int n) const
   {
+    // Non-monotone means that tau decreases over a nonzero range of I: two
+    // consecutive scan points with dtau/dI < 0, so that tau falls across
+    // the scan interval between them (to the scan's resolution). A single
+    // point with a negative slope (between increasing neighbours, or the
+    // end point I_max alone) is not an interval: it would be reported as
+    // "I in [a, a]", and it is not reported (its slope still counts in
+    // min_slope). The range reported runs from the first such interval's
+    // start to the last one's end.
     const UncountedQueries diagnostic(*this);
     FlowCurveCheck         check;
-    bool                   first = true;
     const double ratio = std::log(I_max / I_min) / std::max(1u, n - 1);
+    bool         previous_decreasing = false;
+    double       previous_I          = 0;
     for (unsigned int i = 0; i < n; ++i)
       {
         const double      I     = I_min * std::exp(ratio * i);
@@ -228,14 +237,16 @@ namespace cohflow::coupling
         const double      slope = s.dtau_dI / p;
         check.ic_clamped        = check.ic_clamped || s.ic_clamped;
         check.min_slope = i == 0 ? slope : std::min(check.min_slope, slope);
-        if (slope < 0)
+        const bool decreasing = slope < 0;
+        if (decreasing && previous_decreasing)
           {
-            check.monotone = false;
-            if (first)
-              check.first_decreasing_I = I;
-            first                   = false;
+            if (check.monotone)
+              check.first_decreasing_I = previous_I;
+            check.monotone          = false;
             check.last_decreasing_I = I;
           }
+        previous_decreasing = decreasing;
+        previous_I          = I;
       }
     return check;
   }

@@ -41,6 +41,20 @@ TEST(FlowScene, RegistryListsTheBuiltInScenes)
     }
 }
 
+TEST(FlowScene, EachSceneNamesItsSummaryQuantities)
+{
+  // The largest u and the plug: at the free surface and under it on a
+  // plane or in a channel, on the centre line and around it in a chute.
+  for (const std::string name : {"inclined plane", "inclined channel"})
+    {
+      EXPECT_EQ(scene(name)->summary_names().velocity, "surface velocity");
+      EXPECT_EQ(scene(name)->summary_names().plug, "plug thickness");
+    }
+  EXPECT_EQ(scene("vertical chute")->summary_names().velocity,
+            "centre velocity");
+  EXPECT_EQ(scene("vertical chute")->summary_names().plug, "plug half-width");
+}
+
 TEST(FlowScene, EquilibriumBalancesTheWeight)
 {
   // Inclined plane at 25 degrees, h = 40 mm, rho_b = 0.6 * 2500: the shear

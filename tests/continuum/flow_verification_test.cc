@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <iostream>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "flow_cases.h"
@@ -25,7 +27,7 @@ TEST(FlowVerification, BagnoldConvergesAtTheExpectedOrder)
       const auto s = bagnold_case(r).run();
       ASSERT_TRUE(s.converged) << s.diagnosis;
       EXPECT_EQ(s.reference, "Bagnold closed form");
-      errors.push_back(s.reference_l2_error);
+      errors.push_back(s.reference_l2_error.value());
       sizes.push_back(0.04 / (4 << r));
     }
   for (std::size_t i = 1; i < errors.size(); ++i)
@@ -69,7 +71,7 @@ TEST(FlowVerification, ConstantCohesionPlugThickness)
   EXPECT_NEAR(s.plug_thickness, zp, 0.01 * zp);
   // The velocity matches the semi-analytic profile (kink at the plug edge:
   // O(H^1.5) convergence; 1e-3 relative at this resolution).
-  EXPECT_LT(s.reference_l2_error, 1e-3);
+  EXPECT_LT(s.reference_l2_error.value(), 1e-3);
 }
 
 TEST(FlowVerification, NoFlowBelowTheCohesiveHStop)
@@ -84,6 +86,12 @@ TEST(FlowVerification, NoFlowBelowTheCohesiveHStop)
   // times O(1) (tau/(tau_y - tau) stays below 5 here).
   EXPECT_LT(s.surface_velocity, 5 * 1e-3 * 0.8 * zp);
   EXPECT_TRUE(std::isfinite(s.surface_velocity));
+  // The reference does not flow (u_ref = 0): no relative L2 error.
+  EXPECT_FALSE(s.reference.empty());
+  EXPECT_FALSE(s.reference_l2_error.has_value());
+  EXPECT_EQ(s.to_text().find("L2"), std::string::npos) << s.to_text();
+  EXPECT_NE(s.to_json().find("\"reference_l2_error\": null"),
+            std::string::npos);
 }
 
 TEST(FlowVerification, VerticalChuteClosedForm)
@@ -93,10 +101,13 @@ TEST(FlowVerification, VerticalChuteClosedForm)
   const double xc = 0.29 * 500 / (c.rho_b() * 9.81);
   ASSERT_TRUE(s.converged) << s.diagnosis;
   EXPECT_EQ(s.reference, "vertical chute closed form");
+  // The chute's largest u is on its centre line, in the plug's middle.
+  EXPECT_EQ(s.names.velocity, "centre velocity");
+  EXPECT_EQ(s.names.plug, "plug half-width");
   // Plug half-width mu1 P/(rho_b g) = 9.85 mm to 1 % (stress crossing).
   EXPECT_NEAR(s.plug_thickness, xc, 0.01 * xc);
   // Smooth profile apart from the kink at x_c: 1e-3 relative L2 at 32 cells.
-  EXPECT_LT(s.reference_l2_error, 1e-3);
+  EXPECT_LT(s.reference_l2_error.value(), 1e-3);
   EXPECT_NEAR(s.surface_velocity,
               s.reference_surface_velocity,
               1e-3 * s.reference_surface_velocity);
@@ -112,7 +123,7 @@ TEST(FlowVerification, PressureDependentCohesionMatchesSemiAnalyticProfile)
   // The reference is independent code (root bracketing per depth plus the
   // trapezoid rule on 8000 intervals, error ~1e-6). The FE profile has a
   // kink at the plug edge; 64 cells give ~3e-5 (measured), allow 1e-3.
-  EXPECT_LT(s.reference_l2_error, 1e-3);
+  EXPECT_LT(s.reference_l2_error.value(), 1e-3);
   EXPECT_NEAR(s.surface_velocity,
               s.reference_surface_velocity,
               1e-3 * s.reference_surface_velocity);
@@ -136,7 +147,7 @@ TEST(FlowVerification, RegularizationErrorVanishesAsEpsilonDecreases)
       c.problem.solver.continuation_steps = 1;
       const auto s                        = c.run();
       ASSERT_TRUE(s.converged) << eps << ": " << s.diagnosis;
-      errors.push_back(s.reference_l2_error);
+      errors.push_back(s.reference_l2_error.value());
     }
   EXPECT_LT(errors[1], 0.5 * errors[0]);
   EXPECT_LT(errors[2], errors[1]);
@@ -158,7 +169,7 @@ TEST(FlowVerification, PeriodicStripEqualsZeroFluxStrip)
   EXPECT_NEAR(b.surface_velocity,
               a.surface_velocity,
               1e-6 * a.surface_velocity);
-  EXPECT_NEAR(b.reference_l2_error, a.reference_l2_error, 1e-6);
+  EXPECT_NEAR(b.reference_l2_error.value(), a.reference_l2_error.value(), 1e-6);
 }
 
 TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
@@ -191,6 +202,59 @@ TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
   EXPECT_LT(r4.roundoff_floor / r3.roundoff_floor, 4 * 1.5);
   EXPECT_GT(r3.roundoff_floor / coarse_epsilon.roundoff_floor, 10 / 1.5);
   EXPECT_LT(r3.roundoff_floor / coarse_epsilon.roundoff_floor, 10 * 1.5);
+}
+
+TEST(FlowVerification, AccurateSolutionsAtTheRoundOffFloorConverge)
+{
+  // The default cohesive plane with a stiff plug (viscosity tau_y/epsilon):
+  // the round-off floor of |R|/|F| lies above 100 times the tolerance, at
+  // 2.4e-5 for epsilon = 1e-7 (tolerance 1e-7), at 2.4e-7 for epsilon =
+  // 1e-5 with tolerance 1e-9. Newton reaches it in ~10 steps on the final
+  // mesh, then can only wander about it: a test that looks for the floor
+  // only below 100 tolerance reported failure after 127 Newton steps (40
+  // on every continuation stage) although the solution is as accurate as
+  // the discretization allows.
+  const std::vector<std::pair<double, double>> cases = {{1e-7, 1e-7},
+                                                        {1e-5, 1e-9}};
+  for (const auto &[epsilon, tolerance] : cases)
+    {
+      auto c                          = cohesive_plane_case(1.0);
+      c.problem.solver.regularization = epsilon;
+      c.problem.solver.tolerance      = tolerance;
+      const auto s                    = c.run();
+      SCOPED_TRACE("epsilon " + std::to_string(epsilon));
+      ASSERT_TRUE(s.converged) << s.diagnosis;
+      EXPECT_TRUE(s.converged_at_roundoff_floor);
+      EXPECT_GT(s.final_residual, 100 * tolerance);
+      EXPECT_LE(s.final_residual, 2 * s.roundoff_floor);
+      EXPECT_NE(s.diagnosis.find("converged to the round-off floor ("),
+                std::string::npos)
+        << s.diagnosis;
+      // Measured 43 and 24 steps over the three meshes (20 at epsilon =
+      // 1e-3: the plug edge's damped phase grows with log(1/epsilon));
+      // wandering at the floor costs 40 per stage.
+      EXPECT_LT(s.newton_iterations, 60u);
+      // Measured 3.2e-7 and 2.7e-7 against the semi-analytic profile (8.1e-6
+      // at epsilon = 1e-3, the regularization's error): as accurate as the
+      // unconverged runs were, bounded with a factor 3.
+      EXPECT_LT(s.reference_l2_error.value(), 1e-6);
+    }
+}
+
+TEST(FlowVerification, AnUnfinishedSolveIsNotConverged)
+{
+  // Three Newton steps and no continuation: far above the round-off floor
+  // (|R|/|F| ~ 1e-2 against a floor ~ 1e-9), which must not pass for
+  // convergence.
+  auto c                                 = cohesive_plane_case(1.0);
+  c.problem.solver.max_newton_iterations = 3;
+  c.problem.solver.continuation_steps    = 0;
+  const auto s                           = c.run();
+  EXPECT_FALSE(s.converged);
+  EXPECT_FALSE(s.converged_at_roundoff_floor);
+  EXPECT_GT(s.final_residual, 100 * s.roundoff_floor);
+  EXPECT_NE(s.diagnosis.find("did not reach"), std::string::npos)
+    << s.diagnosis;
 }
 
 TEST(FlowVerification, LineSearchOnThePotentialGivesTheSameSolution)

@@ -67,7 +67,7 @@ TEST(Stability, NearArrestAngleConverges)
   // The regularization changes tau by (eps/gammadot)^2/2 and I by that
   // divided by d ln(tau)/d ln(I) ~ I/I0 ~ 0.01 here: the error is 100 times
   // the Bagnold case's (measured 3.4e-4 against 1e-5); allow 1e-3.
-  EXPECT_LT(s.reference_l2_error, 1e-3);
+  EXPECT_LT(s.reference_l2_error.value(), 1e-3);
 }
 
 TEST(Stability, PlugThickerThanTheLayer)
@@ -113,7 +113,7 @@ TEST(Stability, VeryThinLayer)
   expect_finite(s);
   EXPECT_TRUE(s.converged) << s.diagnosis;
   // Bagnold scales exactly with h^1.5: same relative error as at 40 mm.
-  EXPECT_LT(s.reference_l2_error, 1e-4);
+  EXPECT_LT(s.reference_l2_error.value(), 1e-4);
 }
 
 TEST(Stability, CohesiveInertialNumberNearOneIsClamped)

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 using namespace cohflow::coupling;
 
@@ -167,6 +169,80 @@ TEST(Rheology, NonMonotoneFlowCurveDetectedAtEta30)
   EXPECT_TRUE(create_rheology("mu(I)", paper_parameters())
                 ->check_flow_curve(100)
                 .monotone);
+}
+
+namespace
+{
+  // A flow curve whose slope dtau/dI / p is -1 inside the windows [lo, hi]
+  // and +1 elsewhere: where the scan sees it decrease is set by hand.
+  class SlopeWindow : public Rheology
+  {
+  public:
+    explicit SlopeWindow(std::vector<std::pair<double, double>> windows)
+      : Rheology(paper_parameters().grains)
+      , windows(std::move(windows))
+    {}
+    std::string
+    name() const override
+    {
+      return "slope window";
+    }
+    bool
+    cohesive() const override
+    {
+      return false;
+    }
+    const RheologyCoefficients &
+    coefficients() const override
+    {
+      return c;
+    }
+    StressState
+    at_inertial_number(double I, double p) const override
+    {
+      StressState s;
+      s.inertial_number = I;
+      s.shear_stress    = p;
+      s.dtau_dI         = p;
+      for (const auto &[lo, hi] : windows)
+        if (I >= lo && I <= hi)
+          s.dtau_dI = -p;
+      return s;
+    }
+
+  private:
+    RheologyCoefficients                   c;
+    std::vector<std::pair<double, double>> windows;
+  };
+} // namespace
+
+TEST(Rheology, FlowCurveDecreasingAtOneScanPointOnlyIsNotNonMonotone)
+{
+  // Scan points 1e-2, 10^-1.5, 0.1, 10^-0.5, 1 (n = 5). A decrease is
+  // reported only over a nonzero range of I (two consecutive decreasing
+  // points); a single point, the end point or an interior one, is not an
+  // interval ("I in [1, 1]").
+  const auto scan = [](std::vector<std::pair<double, double>> windows) {
+    return SlopeWindow(std::move(windows)).check_flow_curve(100, 1e-2, 1, 5);
+  };
+  const auto end_point = scan({{0.5, 2}});
+  EXPECT_TRUE(end_point.monotone);
+  EXPECT_TRUE(end_point.message().empty()) << end_point.message();
+  EXPECT_EQ(end_point.min_slope, -1); // still seen
+  const auto interior = scan({{0.05, 0.2}});
+  EXPECT_TRUE(interior.monotone) << interior.message();
+  // Two points: the interval between them, [10^-0.5, 1].
+  const auto two = scan({{0.2, 2}});
+  EXPECT_FALSE(two.monotone);
+  EXPECT_NEAR(two.first_decreasing_I, std::pow(10, -0.5), 1e-12);
+  EXPECT_NEAR(two.last_decreasing_I, 1, 1e-12);
+  EXPECT_NE(two.message().find("non-monotone"), std::string::npos);
+  // Two separate single points (1e-2 and 0.1) make no interval either.
+  EXPECT_TRUE(scan({{0.005, 0.02}, {0.05, 0.2}}).monotone);
+  const auto middle = scan({{0.02, 0.2}}); // 10^-1.5 and 0.1
+  EXPECT_FALSE(middle.monotone);
+  EXPECT_NEAR(middle.first_decreasing_I, std::pow(10, -1.5), 1e-12);
+  EXPECT_NEAR(middle.last_decreasing_I, 0.1, 1e-12);
 }
 
 TEST(RheologyRegistry, LooksUpByNameAndRefusesUnknownNames)

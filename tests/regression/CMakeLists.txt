@@ -17,12 +17,15 @@ if(COHFLOW_DEM_ARCH)
 endif()
 
 # cohflow_regression(name VERB v PRM file [RANKS n] [ABS a] [REL r]
-#                    [EXPECT_ERROR regex] [LABELS l...] [DEM])
+#                    [EXPECT_ERROR regex] [EXPECT_FAILURE regex]
+#                    [LABELS l...] [DEM])
+# EXPECT_ERROR: refused (exit 2); EXPECT_FAILURE: ran and failed (exit 1),
+# saying why on stderr (run_regression.cmake).
 # DEM: the output comes from DEM runs (expected files in COHFLOW_DEM_EXPECTED).
 function(cohflow_regression name)
   # FROM_SOURCE_DIR: run in the repository root, as the README does (scenes
   # that name data files by relative path).
-  cmake_parse_arguments(R "FROM_SOURCE_DIR;DEM" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR" "LABELS" ${ARGN})
+  cmake_parse_arguments(R "FROM_SOURCE_DIR;DEM" "VERB;PRM;RANKS;ABS;REL;EXPECT_ERROR;EXPECT_FAILURE" "LABELS" ${ARGN})
   if(NOT R_RANKS)
     set(R_RANKS 1)
   endif()
@@ -49,6 +52,9 @@ function(cohflow_regression name)
   endif()
   if(DEFINED R_EXPECT_ERROR)
     list(APPEND args "-DEXPECT_ERROR=${R_EXPECT_ERROR}")
+  endif()
+  if(DEFINED R_EXPECT_FAILURE)
+    list(APPEND args "-DEXPECT_FAILURE=${R_EXPECT_FAILURE}")
   endif()
   add_test(NAME regression.${name}
     COMMAND ${CMAKE_COMMAND} ${args} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_regression.cmake)

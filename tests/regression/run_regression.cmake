@@ -4,6 +4,9 @@
 # numdiff (absolute tolerance ABS, relative tolerance REL).
 # With EXPECT_ERROR=regex the run must fail with exit code 2, print a
 # message matching the regex, and leave OUT without results.
+# With EXPECT_FAILURE=regex the run must end with exit code 1 (it ran and
+# did not succeed, e.g. a flow that did not converge) and say why on stderr
+# in words matching the regex.
 file(REMOVE_RECURSE ${OUT})
 set(command ${COHFLOW} ${VERB} ${PRM} --output ${OUT} --force --quiet)
 if(RANKS GREATER 1)
@@ -17,20 +20,28 @@ endif()
 execute_process(COMMAND ${command} WORKING_DIRECTORY ${WORKDIR}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 
-if(DEFINED EXPECT_ERROR)
-  if(NOT rc EQUAL 2)
-    message(FATAL_ERROR "expected exit code 2, got ${rc}\n${out}\n${err}")
+# A run that must not succeed: refused (2) or ran and failed (1).
+if(DEFINED EXPECT_ERROR OR DEFINED EXPECT_FAILURE)
+  if(DEFINED EXPECT_ERROR)
+    set(expected_rc 2)
+    set(expected_message "${EXPECT_ERROR}")
+  else()
+    set(expected_rc 1)
+    set(expected_message "${EXPECT_FAILURE}")
   endif()
-  if(NOT err MATCHES "${EXPECT_ERROR}")
-    message(FATAL_ERROR "error message does not match '${EXPECT_ERROR}':\n${err}")
+  if(NOT rc EQUAL expected_rc)
+    message(FATAL_ERROR "expected exit code ${expected_rc}, got ${rc}\n${out}\n${err}")
   endif()
-  if(EXISTS ${OUT})
+  if(NOT err MATCHES "${expected_message}")
+    message(FATAL_ERROR "stderr does not match '${expected_message}':\n${err}")
+  endif()
+  if(DEFINED EXPECT_ERROR AND EXISTS ${OUT})
     file(GLOB written ${OUT}/*)
     if(written)
       message(FATAL_ERROR "a refused run wrote files: ${written}")
     endif()
   endif()
-  message(STATUS "refused as expected: ${err}")
+  message(STATUS "exit code ${rc} as expected: ${err}")
   return()
 endif()
 

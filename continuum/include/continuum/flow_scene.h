@@ -133,6 +133,12 @@ namespace cohflow::continuum
     virtual ProfileAxis
     profile_axis() const = 0;
 
+    /// What the scene calls summary.surface_velocity and plug_thickness
+    /// (the plane's surface velocity and plug thickness are the chute's
+    /// centre velocity and plug half-width).
+    virtual SummaryNames
+    summary_names() const = 0;
+
     /// Why the scene can have no steady flow with the mu(I) part @p c of
     /// the law, checked before any work; none if it can.
     virtual std::optional<SceneRefusal>

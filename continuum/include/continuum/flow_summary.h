@@ -6,6 +6,7 @@
 #include <coupling/rheology.h>
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -37,6 +38,15 @@ namespace cohflow::continuum
     unsigned int safeguarded       = 0; ///< points where the tangent was cut
   };
 
+  /// What a scene calls its two summary quantities,
+  /// FlowSummary::surface_velocity and plug_thickness (summary.txt, and
+  /// alongside the unchanged keys of summary.json).
+  struct SummaryNames
+  {
+    std::string velocity = "surface velocity"; ///< "centre velocity"
+    std::string plug     = "plug thickness";   ///< "plug half-width"
+  };
+
   struct FlowSummary
   {
     std::string scene; ///< its registered name
@@ -47,22 +57,32 @@ namespace cohflow::continuum
     unsigned int n_ranks = 1;
     std::size_t  n_cells = 0, n_dofs = 0;
     bool         converged = false;
-    bool         flowing   = false;
+    /// Converged because |R|/|F| reached the round-off floor (within a
+    /// factor 2, roundoff_floor), above the tolerance.
+    bool converged_at_roundoff_floor = false;
+    bool flowing                     = false;
     /// Sentences for the user: "" when nothing is unusual.
     std::string diagnosis;
     double      epsilon = 0;
 
-    double flux             = 0; ///< m^2/s per unit width; m^3/s (channel)
-    double surface_velocity = 0; ///< largest u on the profile
+    double flux = 0; ///< m^2/s per unit width; m^3/s (channel)
+    /// Largest u on the profile: the surface velocity (plane, channel), the
+    /// centre velocity (chute); names.velocity says which.
+    double surface_velocity = 0;
     /// Unsheared thickness from the surface (plane, channel) or plug
-    /// half-width (chute), from stress < yield stress on the profile.
-    double plug_thickness = 0;
+    /// half-width (chute), from stress < yield stress on the profile;
+    /// names.plug says which.
+    double       plug_thickness = 0;
+    SummaryNames names; ///< the scene's (FlowScene::summary_names())
 
     std::string reference; ///< name of the reference profile, "" if none
-    double      reference_l2_error         = -1; ///< ||u - u_ref|| / ||u_ref||
-    double      reference_surface_velocity = 0;
-    double      reference_plug_thickness   = 0;
-    double      reference_flux             = 0;
+    /// ||u - u_ref|| / ||u_ref||; none without a reference, or when the
+    /// reference does not flow (u_ref = 0: no relative error) or has no
+    /// steady state.
+    std::optional<double> reference_l2_error;
+    double                reference_surface_velocity = 0;
+    double                reference_plug_thickness   = 0;
+    double                reference_flux             = 0;
 
     unsigned int picard_iterations = 0, newton_iterations = 0;
     unsigned int newton_iterations_last_stage = 0;
@@ -70,8 +90,9 @@ namespace cohflow::continuum
     double       final_residual = 0;
     /// Round-off floor of |R|/|F| (roundoff_floor() in
     /// nonlinear_solver.cc) of the last solve, at its final state (0 if
-    /// that state's matrix was not assembled). Checked from |R|/|F| < 100
-    /// tolerance on: a solve whose residual falls below it is converged.
+    /// that state's matrix was not assembled). Checked before every step:
+    /// a solve whose residual reaches it (within a factor 2) is converged,
+    /// wherever it lies.
     double       roundoff_floor    = 0;
     unsigned int ic_clamped_points = 0;
 
@@ -105,7 +126,7 @@ namespace cohflow::continuum
     std::vector<ProfilePoint>  profile;
     std::vector<NonlinearStep> history;
     /// (n_dofs, reference_l2_error) per adaptive cycle.
-    std::vector<std::pair<std::size_t, double>> cycles;
+    std::vector<std::pair<std::size_t, std::optional<double>>> cycles;
 
     /// The summary as JSON (without the profile, history and coverage).
     std::string

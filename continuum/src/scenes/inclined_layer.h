@@ -50,6 +50,13 @@ namespace cohflow::continuum::scenes
       return {"z", true};
     }
 
+    /// The largest u is at the free surface, the plug under it.
+    SummaryNames
+    summary_names() const override
+    {
+      return {"surface velocity", "plug thickness"};
+    }
+
     /// A steady flow needs mu1 < tan(theta) < mu2.
     std::optional<SceneRefusal>
     refuse_steady_flow(const coupling::RheologyCoefficients &c) const override

@@ -120,6 +120,14 @@ namespace cohflow::continuum
           return {"x", false};
         }
 
+        /// The largest u is on the centre line, inside a plug that spans
+        /// -x_c..x_c: its half-width.
+        SummaryNames
+        summary_names() const override
+        {
+          return {"centre velocity", "plug half-width"};
+        }
+
         /// The walls hold the weight only if m W = rho_b g W / P < mu2.
         std::optional<SceneRefusal>
         refuse_steady_flow(

@@ -14,3 +14,8 @@ cohflow_regression(flow_missing_table VERB flow
 cohflow_regression(flow_fit_without_cohesion VERB flow FROM_SOURCE_DIR
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_fit_without_cohesion.prm
   EXPECT_ERROR "flow_fit_without_cohesion.prm:5: parameter 'Rheology/Table file': rheology table 'data/rheology/area_fraction_np1000_eta0/table.h5': the 'cohesion' fit of the table failed: no eta > 0 points")
+# A law without an adhesion index (mu(I)) with a nonzero adhesion force
+# would ignore fc: refused, naming the Model line and the Adhesion force.
+cohflow_regression(flow_mu_i_with_adhesion VERB flow
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_mu_i_with_adhesion.prm
+  EXPECT_ERROR "flow_mu_i_with_adhesion.prm:5: parameter 'Rheology/Model': Model = mu\\(I\\) does not use the grains' adhesion force, but Grains/Adhesion force = 1 N/m is set: use a cohesive model .* or set Grains/Adhesion force = 0")

@@ -17,3 +17,7 @@ cohflow_regression(flow_plane_periodic_mpi VERB flow RANKS 2
 cohflow_regression(flow_plane_dem_fit VERB flow FROM_SOURCE_DIR
   PRM ${PROJECT_SOURCE_DIR}/data/scenes/inclined_plane_dem.prm
   ABS 1e-6 REL 1e-6)
+# An unconverged flow exits 1 and says why on stderr, also under --quiet.
+cohflow_regression(flow_not_converged VERB flow
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_unfinished.prm
+  EXPECT_FAILURE "cohflow flow: not converged: .*Newton did not reach \\|R\\|/\\|F\\| <= 1e-07 \\(reached ")
