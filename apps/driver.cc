@@ -4,8 +4,10 @@
 
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
+#include "interrupt.h"
 #include "parameter_file.h"
 
 namespace cohflow::apps
@@ -53,8 +55,6 @@ namespace cohflow::apps
                              coupling::ExistingResults::refuse;
     }
 
-    // Prepares the output directory on rank 0 (the only writer). Returns an
-    // empty string or the error message, identical on every rank.
     /// The parameter texts a resume compares: what the run uses now and
     /// the declared defaults (for parameters added since it started).
     struct ParameterTexts
@@ -63,31 +63,127 @@ namespace cohflow::apps
       std::string defaults;
     };
 
-    std::string
-    prepare_output(const std::filesystem::path &dir,
-                   const DriverOptions         &options,
-                   const ParameterTexts        &texts)
+    /// What rank 0 found in the output directory, told to every rank.
+    struct Preparation
     {
-      std::string error;
+      enum Outcome : int
+      {
+        proceed,
+        refused, ///< exit 2 with the message
+        finished ///< --resume on a finished run: exit 0 with the message
+      };
+      Outcome     outcome = proceed;
+      std::string message;
+    };
+
+    /// Rank 0's lock of the output directory while the verb runs; a signal
+    /// that ends the process at once removes the file instead.
+    struct HeldLock
+    {
+      std::optional<coupling::DirectoryLock> lock;
+
+      void
+      take(const std::filesystem::path &dir, const std::string &command)
+      {
+        const SignalsDeferred deferred; // until the handler knows the file
+        lock.emplace(dir, command);
+        release_on_signal_exit(lock->file());
+      }
+
+      ~HeldLock()
+      {
+        release_on_signal_exit({}); // before the file goes
+      }
+    };
+
+    std::string
+    start_command(const Verb &verb, const DriverOptions &options)
+    {
+      return "cohflow " + verb.name() + " " + options.parameter_file.string();
+    }
+
+    /// --resume needs a run to continue: the refusal for a directory that
+    /// does not exist or is empty, else empty.
+    std::string
+    nothing_to_resume(const Verb                  &verb,
+                      const std::filesystem::path &dir,
+                      const DriverOptions         &options)
+    {
+      std::string state;
+      if (!std::filesystem::exists(dir))
+        state = "does not exist";
+      else if (std::filesystem::is_directory(dir) &&
+               !coupling::holds_results(dir))
+        state = "is empty";
+      if (state.empty())
+        return "";
+      return "nothing to resume: '" + dir.string() + "' " + state +
+             "; start the run with: " + start_command(verb, options) +
+             " --output " + dir.string();
+    }
+
+    Preparation
+    prepare_on_root(const Verb                  &verb,
+                    const std::filesystem::path &dir,
+                    const DriverOptions         &options,
+                    const ParameterTexts        &texts,
+                    HeldLock                    &held)
+    {
+      if (options.resume)
+        if (auto refusal = nothing_to_resume(verb, dir, options);
+            !refusal.empty())
+          return {Preparation::refused, refusal};
+      // Locked before anything is looked at, so that a second writer is
+      // refused before it writes (or judges) anything.
+      held.take(dir, start_command(verb, options));
+      if (!held.lock->note().empty())
+        report("note: " + held.lock->note());
+      const coupling::OutputDirectory output(dir, policy(options));
+      if (!options.resume)
+        return {};
+      const auto used = output.file("parameters.prm");
+      if (std::filesystem::exists(used))
+        if (const auto differences = parameter_differences(read_file(used),
+                                                           texts.used,
+                                                           texts.defaults);
+            !differences.empty())
+          return {Preparation::refused,
+                  "cannot resume in '" + dir.string() +
+                    "': the parameters differ from those the run "
+                    "started with (" +
+                    used.string() + "): " + differences};
+      if (verb.has_finished(output))
+        return {Preparation::finished,
+                "nothing to resume: the run in '" + dir.string() +
+                  "' is finished (--force runs it again)"};
+      return {};
+    }
+
+    /// Prepares (and on rank 0 locks) the output directory; rank 0 is the
+    /// only writer and decides for every rank.
+    Preparation
+    prepare_output(const Verb                  &verb,
+                   const std::filesystem::path &dir,
+                   const DriverOptions         &options,
+                   const ParameterTexts        &texts,
+                   HeldLock                    &held)
+    {
+      Preparation p;
       if (is_root())
         try
           {
-            const coupling::OutputDirectory output(dir, policy(options));
-            const auto used = output.file("parameters.prm");
-            if (options.resume && std::filesystem::exists(used))
-              if (const auto differences = parameter_differences(
-                    read_file(used), texts.used, texts.defaults);
-                  !differences.empty())
-                error = "cannot resume in '" + dir.string() +
-                        "': the parameters differ from those the run "
-                        "started with (" +
-                        used.string() + "): " + differences;
+            p = prepare_on_root(verb, dir, options, texts, held);
           }
-        catch (const coupling::OutputError &e)
+        catch (const std::exception &e) // OutputError, or the file system's
           {
-            error = e.what();
+            p = {Preparation::refused, e.what()};
           }
-      return dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, error, 0);
+      const int outcome =
+        dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, int(p.outcome), 0);
+      p.outcome = Preparation::Outcome(outcome);
+      p.message =
+        dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, p.message, 0);
+      return p;
     }
   } // namespace
 
@@ -145,11 +241,20 @@ namespace cohflow::apps
     verb.declare_parameters(fresh);
     const ParameterTexts texts{parameters_text(prm), parameters_text(fresh)};
     const std::string   &used = texts.used;
-    if (const std::string error = prepare_output(dir, options, texts);
-        !error.empty())
+    install_signal_handlers();
+    HeldLock          held;
+    const Preparation prepared =
+      prepare_output(verb, dir, options, texts, held);
+    if (prepared.outcome == Preparation::refused)
       {
-        report(error);
+        report(prepared.message);
         return exit_user_error;
+      }
+    if (prepared.outcome == Preparation::finished)
+      {
+        if (is_root())
+          std::cout << "cohflow: " << prepared.message << std::endl;
+        return 0;
       }
     // Checked and created by rank 0 in prepare_output().
     const auto output =
@@ -161,6 +266,9 @@ namespace cohflow::apps
                              output,
                              used,
                              options.quiet || !is_root()};
-    return verb.run(context);
+    stop_cleanly_on_signal(verb.stops_on_signal());
+    const int code = verb.run(context);
+    stop_cleanly_on_signal(false);
+    return code;
   }
 } // namespace cohflow::apps

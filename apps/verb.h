@@ -47,6 +47,25 @@ namespace cohflow::apps
       return false;
     }
 
+    /// Whether a run in @p output (which holds results) has nothing left to
+    /// do, so that --resume leaves it alone. Asked on rank 0 only, with the
+    /// directory locked, for verbs that can_resume().
+    virtual bool
+    has_finished(const coupling::OutputDirectory & /*output*/) const
+    {
+      return false;
+    }
+
+    /// Whether run() stops cleanly on SIGINT/SIGTERM: it polls
+    /// stop_requested() (interrupt.h), keeps a checkpoint, says how to
+    /// resume and returns interrupted_exit_code(). Otherwise a signal ends
+    /// the process at once (the output directory's lock released).
+    virtual bool
+    stops_on_signal() const
+    {
+      return false;
+    }
+
     /// Adds options of this verb only (beyond those every verb has) to its
     /// subcommand; their values must not change the results (those belong
     /// in the parameter file, which --resume compares).

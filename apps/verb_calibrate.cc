@@ -27,6 +27,7 @@
 #include <sstream>
 
 #include "calibrate_parameters.h"
+#include "interrupt.h"
 #include "parameter_file.h"
 #include "progress.h"
 #include "verb.h"
@@ -132,9 +133,12 @@ namespace cohflow::apps
               std::cerr << "cohflow calibrate: " << problem << std::endl;
             return 2;
           }
-        const auto report = run_cells();
+        const auto report        = run_cells();
+        const bool stopped_early = stop_requested();
         if (!is_root())
-          return 0;
+          return stopped_early ? interrupted_exit_code() : 0;
+        if (stopped_early && report.pending > 0)
+          return stop_interrupted(report);
         finish(report);
         return 0;
       }
@@ -262,6 +266,25 @@ namespace cohflow::apps
         return out.str();
       }
 
+      /// A signal stopped the campaign: what is kept, and how to go on.
+      /// The table holds every finished cell (persisted after each one).
+      int
+      stop_interrupted(const coupling::CampaignReport &report)
+      {
+        std::cerr << "cohflow calibrate: interrupted: " << report.ran
+                  << " cells run in this session, " << table.runs().size()
+                  << " of " << table.n_cells() << " in "
+                  << table_file().string() << "; " << report.interrupted
+                  << " running cells stopped at a record boundary with a "
+                     "checkpoint in "
+                  << checkpoint_directory().string() << "; continue with: "
+                  << resume_command("calibrate",
+                                    context.parameter_file,
+                                    context.output.path())
+                  << std::endl;
+        return interrupted_exit_code();
+      }
+
       coupling::CampaignReport
       run_cells()
       {
@@ -285,7 +308,8 @@ namespace cohflow::apps
         o.persist   = [this](const coupling::RheologyTable &t) {
           coupling::write_table(table_file(), t);
         };
-        o.progress = [this](const coupling::CampaignProgress &p) {
+        o.stop_requested = [] { return stop_requested(); };
+        o.progress       = [this](const coupling::CampaignProgress &p) {
           log() << "calibrate: " << p.done_total << "/" << p.n_cells
                 << " cells, ETA " << duration(p.eta) << "; last "
                 << describe(*p.last) << std::endl;
@@ -298,6 +322,7 @@ namespace cohflow::apps
             setups.back().checkpoint_directory = checkpoint_directory();
             setups.back().checkpoint_interval =
               parameters.shear.run.checkpoint_interval;
+            setups.back().stop_requested = [] { return stop_requested(); };
           }
         RunningCells running(log());
         if (!context.quiet && is_root())
@@ -366,6 +391,33 @@ namespace cohflow::apps
 
       bool
       can_resume() const override
+      {
+        return true;
+      }
+
+      /// Every cell is in the table and the fits are written (finish());
+      /// a campaign whose cells all ran but which stopped before its fits
+      /// were written resumes to write them.
+      bool
+      has_finished(const coupling::OutputDirectory &output) const override
+      {
+        try
+          {
+            const auto table_file = output.file(table_name);
+            if (!std::filesystem::exists(table_file) ||
+                !std::filesystem::exists(output.file("fits.txt")))
+              return false;
+            const auto table = coupling::read_table(table_file);
+            return table.runs().size() == table.n_cells();
+          }
+        catch (const std::exception &)
+          {
+            return false; // the resume says what is wrong with the table
+          }
+      }
+
+      bool
+      stops_on_signal() const override
       {
         return true;
       }

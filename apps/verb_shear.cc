@@ -21,6 +21,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "interrupt.h"
 #include "parameter_file.h"
 #include "progress.h"
 #include "shear_parameters.h"
@@ -74,7 +75,8 @@ namespace cohflow::apps
       execute()
       {
         start();
-        shear();
+        if (!shear())
+          return stop_interrupted();
         finish();
         return 0;
       }
@@ -151,7 +153,8 @@ namespace cohflow::apps
         log() << std::flush;
       }
 
-      void
+      /// False when a signal stopped the run (at a record boundary).
+      bool
       shear()
       {
         const double            total    = parameters.cell.shear_strain;
@@ -170,9 +173,28 @@ namespace cohflow::apps
           if (si > 0 && cell().strain() >= snapshot_times.size() * si)
             take_snapshot();
         };
-        run.shear(observer);
+        observer.stop_requested = [] { return stop_requested(); };
+        const bool finished     = run.shear(observer);
         if (!context.quiet)
           log() << std::endl;
+        return finished;
+      }
+
+      /// A signal stopped the run: where, and how to go on.
+      int
+      stop_interrupted()
+      {
+        std::cerr << "cohflow shear: interrupted at strain " << cell().strain();
+        if (parameters.run.checkpoint_interval > 0)
+          std::cerr << "; continue with: "
+                    << resume_command("shear",
+                                      context.parameter_file,
+                                      output.path());
+        else
+          std::cerr << "; no checkpoint (Run/Checkpoint interval = 0): "
+                       "start again with --force";
+        std::cerr << std::endl;
+        return interrupted_exit_code();
       }
 
       void
@@ -408,6 +430,20 @@ namespace cohflow::apps
 
       bool
       can_resume() const override
+      {
+        return true;
+      }
+
+      /// The results are written and the checkpoint is gone (finish()).
+      bool
+      has_finished(const coupling::OutputDirectory &output) const override
+      {
+        return std::filesystem::exists(output.file("summary.json")) &&
+               !std::filesystem::exists(output.file(checkpoint_name));
+      }
+
+      bool
+      stops_on_signal() const override
       {
         return true;
       }

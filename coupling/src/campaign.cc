@@ -25,7 +25,8 @@ namespace cohflow::coupling
     /// Runs a cell; never throws. The campaign, not the runner, owns the
     /// key, targets and seed of the record; it adds this session's wall
     /// and CPU time to what the runner reports from earlier sessions.
-    RunRecord
+    /// Empty when the cell was interrupted (CellInterrupted): no record.
+    std::optional<RunRecord>
     run_safely(const CellRunner &runner, const CellTask &task)
     {
       const auto   start     = Clock::now();
@@ -34,6 +35,10 @@ namespace cohflow::coupling
       try
         {
           record = runner(task);
+        }
+      catch (const CellInterrupted &)
+        {
+          return std::nullopt;
         }
       catch (const std::exception &e)
         {
@@ -60,16 +65,21 @@ namespace cohflow::coupling
     class Dispenser
     {
     public:
-      Dispenser(std::vector<CellTask> tasks, std::size_t limit)
+      Dispenser(std::vector<CellTask>        tasks,
+                std::size_t                  limit,
+                const std::function<bool()> &stop_requested)
         : tasks(std::move(tasks))
         , limit(limit == 0 ? this->tasks.size() :
                              std::min(limit, this->tasks.size()))
+        , stop_requested(stop_requested)
       {}
 
       std::optional<CellTask>
       take()
       {
         std::lock_guard<std::mutex> lock(mutex);
+        if (stop_requested && stop_requested())
+          limit = next;
         if (next >= limit)
           return std::nullopt;
         return tasks[next++];
@@ -90,10 +100,11 @@ namespace cohflow::coupling
       }
 
     private:
-      std::mutex            mutex;
-      std::vector<CellTask> tasks;
-      std::size_t           limit;
-      std::size_t           next = 0;
+      std::mutex                   mutex;
+      std::vector<CellTask>        tasks;
+      std::size_t                  limit;
+      std::size_t                  next = 0;
+      const std::function<bool()> &stop_requested;
     };
 
     /// Finished records of the local worker threads, for the main thread.
@@ -108,6 +119,21 @@ namespace cohflow::coupling
           records.push_back(std::move(r));
         }
         ready.notify_one();
+      }
+
+      /// A cell stopped early: nothing to merge.
+      void
+      post_interrupted()
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++n_interrupted;
+      }
+
+      std::size_t
+      interrupted()
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        return n_interrupted;
       }
 
       void
@@ -144,7 +170,8 @@ namespace cohflow::coupling
       std::mutex              mutex;
       std::condition_variable ready;
       std::deque<RunRecord>   records;
-      unsigned int            workers_done = 0;
+      unsigned int            workers_done  = 0;
+      std::size_t             n_interrupted = 0;
     };
 
     // --- byte strings for MPI messages (same build on every rank)
@@ -247,9 +274,10 @@ namespace cohflow::coupling
 
     enum Tag : int
     {
-      tag_result = 101, ///< worker -> root: a record, or empty (first ask)
-      tag_task   = 102, ///< root -> worker: a task
-      tag_stop   = 103  ///< root -> worker: no more tasks
+      tag_result      = 101, ///< worker -> root: a record, or empty (first ask)
+      tag_task        = 102, ///< root -> worker: a task
+      tag_stop        = 103, ///< root -> worker: no more tasks
+      tag_interrupted = 104  ///< worker -> root: its cell stopped early
     };
 
     void
@@ -287,7 +315,16 @@ namespace cohflow::coupling
           const std::string bytes = receive(status, comm);
           if (status.MPI_TAG == tag_stop)
             return;
-          reply = encode(run_safely(runner, decode_task(bytes)));
+          const auto record = run_safely(runner, decode_task(bytes));
+          if (!record)
+            {
+              // Asks no more: the root answers with tag_stop.
+              send("", 0, tag_interrupted, comm);
+              MPI_Probe(0, tag_stop, comm, &status);
+              receive(status, comm);
+              return;
+            }
+          reply = encode(*record);
         }
     }
 
@@ -365,11 +402,18 @@ namespace cohflow::coupling
       for (unsigned int k = 0; k < n_threads; ++k)
         workers.emplace_back([&] {
           while (const auto task = dispenser.take())
-            mailbox.post(run_safely(runner, *task));
+            if (auto record = run_safely(runner, *task))
+              mailbox.post(std::move(*record));
+            else
+              {
+                mailbox.post_interrupted();
+                dispenser.stop();
+              }
           mailbox.worker_done();
         });
 
-      int remote_running = n_ranks - 1;
+      int         remote_running     = n_ranks - 1;
+      std::size_t remote_interrupted = 0;
       while (remote_running > 0 || !mailbox.all_workers_done())
         {
           bool busy = false;
@@ -377,12 +421,18 @@ namespace cohflow::coupling
             {
               int        flag = 0;
               MPI_Status status;
-              MPI_Iprobe(MPI_ANY_SOURCE, tag_result, comm, &flag, &status);
+              // Only workers send to the root on this communicator.
+              MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm, &flag, &status);
               if (flag)
                 {
                   busy                    = true;
                   const std::string bytes = receive(status, comm);
-                  if (!bytes.empty())
+                  if (status.MPI_TAG == tag_interrupted)
+                    {
+                      ++remote_interrupted;
+                      dispenser.stop();
+                    }
+                  else if (!bytes.empty())
                     merge(decode_record(bytes));
                   if (const auto task = dispenser.take())
                     send(encode(*task), status.MPI_SOURCE, tag_task, comm);
@@ -402,6 +452,7 @@ namespace cohflow::coupling
         w.join();
       for (const auto &r : mailbox.collect(std::chrono::milliseconds(0)))
         merge(r);
+      gatherer.report.interrupted = mailbox.interrupted() + remote_interrupted;
       if (error)
         std::rethrow_exception(error);
     }
@@ -459,7 +510,9 @@ namespace cohflow::coupling
       serve(runner, comm);
     else
       {
-        Dispenser dispenser(pending_cells(table), options.max_cells);
+        Dispenser dispenser(pending_cells(table),
+                            options.max_cells,
+                            options.stop_requested);
         Gatherer  gatherer(table, options, dispenser.n_to_run());
         gather(gatherer,
                dispenser,

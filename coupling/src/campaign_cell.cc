@@ -63,7 +63,10 @@ namespace cohflow::coupling
       observer.after_record = [&] {
         setup.on_record(task, run.cell().strain());
       };
-    run.shear(observer);
+    observer.stop_requested = setup.stop_requested;
+    if (!run.shear(observer))
+      throw CellInterrupted("stopped at strain " +
+                            std::to_string(run.cell().strain()));
     const ShearSummary summary = run.summary(setup.rules);
 
     // The campaign adds this session's time to the earlier sessions'.

@@ -103,7 +103,7 @@ namespace cohflow::coupling
   }
 
 
-  void
+  bool
   ShearRunner::shear(const ShearObserver &observer)
   {
     while (cell_.strain() < parameters.shear_strain)
@@ -116,12 +116,21 @@ namespace cohflow::coupling
           continue;
         if (observer.after_record)
           observer.after_record();
-        if (cell_.strain() >= next_checkpoint)
+        const bool checkpoint_due = cell_.strain() >= next_checkpoint;
+        if (checkpoint_due)
           {
             save_checkpoint();
             next_checkpoint += checkpoint.interval;
           }
+        const bool unfinished = cell_.strain() < parameters.shear_strain;
+        if (unfinished && observer.stop_requested && observer.stop_requested())
+          {
+            if (keeps_checkpoints() && !checkpoint_due)
+              save_checkpoint();
+            return false;
+          }
       }
+    return true;
   }
 
 

@@ -10,8 +10,11 @@
 #include <driver.h>
 #include <gtest/gtest.h>
 #include <info.h>
+#include <interrupt.h>
 #include <parameter_file.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <fstream>
 #include <sstream>
 
@@ -96,20 +99,51 @@ namespace
     {
       return true;
     }
+    bool
+    has_finished(const cohflow::coupling::OutputDirectory &out) const override
+    {
+      return finished_once_written && fs::exists(out.file("result.txt"));
+    }
+    bool
+    stops_on_signal() const override
+    {
+      return stoppable;
+    }
     int
     run(const RunContext &context) override
     {
       ++n_runs;
       saw_resuming = context.output.resuming();
+      const auto lock =
+        cohflow::coupling::read_lock_holder(context.output.file(lock_name));
+      // Other ranks may look after rank 0 has finished and released it.
+      const bool own = lock && lock->pid == getpid();
+      held_lock      = own == is_root();
       if (is_root())
         std::ofstream(context.output.file("result.txt")) << n_disks << "\n";
-      return 0;
+      if (signal_in_run != 0)
+        {
+          raise(signal_in_run);
+          return stop_requested() ? interrupted_exit_code() : 0;
+        }
+      if (throw_in_run)
+        throw std::runtime_error("probe failed");
+      return exit_code;
     }
+
+    static constexpr const char *lock_name =
+      cohflow::coupling::DirectoryLock::file_name;
 
     long   n_disks = 0;
     double d_min = 0, d_max = 0;
     int    n_runs       = 0;
     bool   saw_resuming = false;
+    bool   held_lock    = false; ///< rank 0 held the lock, no other rank did
+    bool   finished_once_written = false; ///< has_finished(): result.txt
+    bool   stoppable             = false;
+    int    signal_in_run         = 0; ///< raised in run() when not 0
+    bool   throw_in_run          = false;
+    int    exit_code             = 0;
   };
 
   struct DriverTest : ::testing::Test
@@ -155,14 +189,17 @@ namespace
       options.resume         = resume;
       options.quiet          = true;
       ::testing::internal::CaptureStderr();
+      ::testing::internal::CaptureStdout();
       const int code = drive(verb, options);
+      said           = ::testing::internal::GetCapturedStdout();
       messages       = ::testing::internal::GetCapturedStderr();
       barrier(); // rank 0 has written everything it will write
       return code;
     }
 
     ProbeVerb   verb;
-    std::string messages;
+    std::string messages; ///< stderr
+    std::string said;     ///< stdout
   };
 
   const std::string good = "# a scene\n"
@@ -289,6 +326,156 @@ TEST_F(DriverTest, ResumeRefusesChangedParameters)
   EXPECT_MESSAGE("the parameters differ");
   EXPECT_MESSAGE("Sample/Number of disks: 200 when the run started, 300 now");
   EXPECT_EQ(verb.n_runs, 1);
+}
+
+namespace
+{
+  std::string
+  this_host()
+  {
+    char name[256] = {};
+    gethostname(name, sizeof name - 1);
+    return name;
+  }
+
+  /// Rank 0 writes the lock file of a run of process @p pid on this host
+  /// into @p dir; all wait.
+  void
+  plant_lock(const fs::path &dir, long pid)
+  {
+    if (is_root())
+      {
+        fs::create_directories(dir);
+        std::ofstream(dir / ProbeVerb::lock_name)
+          << "pid " << pid << "\nhost " << this_host()
+          << "\nsince 2026-01-01T00:00:00Z\ncommand cohflow probe other.prm\n";
+      }
+    barrier();
+  }
+
+  std::string
+  read_text(const fs::path &file)
+  {
+    std::ifstream in(file);
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+
+  // pid 1 always runs; no pid is above Linux's largest pid_max (2^22).
+  constexpr long live_pid = 1;
+  constexpr long dead_pid = 99999999;
+} // namespace
+
+// The lock: a second writer is refused on every rank before it writes
+// anything (also with --force), naming directory, pid and host.
+TEST_F(DriverTest, SecondWriterIsRefusedBeforeWritingAnything)
+{
+  const auto out = dir / "out";
+  plant_lock(out, live_pid);
+  const std::string lock = read_text(out / ProbeVerb::lock_name);
+  for (const bool force : {false, true})
+    {
+      EXPECT_EQ(drive_probe(write_prm(good), force), 2);
+      EXPECT_MESSAGE("output directory '" + out.string() +
+                     "' is in use by another run (pid 1 on host " +
+                     this_host());
+      EXPECT_MESSAGE("cohflow probe other.prm");
+    }
+  EXPECT_EQ(verb.n_runs, 0);
+  EXPECT_FALSE(fs::exists(out / "parameters.prm"));
+  EXPECT_EQ(read_text(out / ProbeVerb::lock_name), lock); // not released
+}
+
+TEST_F(DriverTest, LockOfADeadRunIsTakenOverWithANote)
+{
+  plant_lock(dir / "out", dead_pid);
+  EXPECT_EQ(drive_probe(write_prm(good)), 0) << messages;
+  EXPECT_MESSAGE("note: took over the lock of '" + (dir / "out").string() +
+                 "' left by pid " + std::to_string(dead_pid));
+  EXPECT_EQ(verb.n_runs, 1);
+  EXPECT_TRUE(verb.held_lock);
+  EXPECT_FALSE(fs::exists(dir / "out" / ProbeVerb::lock_name));
+}
+
+// Rank 0 holds the lock while the verb runs; it is gone after a normal
+// end, an error exit code, an exception and a signal.
+TEST_F(DriverTest, LockIsHeldWhileRunningAndReleasedOnEveryExit)
+{
+  const auto lock = dir / "out" / ProbeVerb::lock_name;
+  EXPECT_EQ(drive_probe(write_prm(good)), 0);
+  EXPECT_TRUE(verb.held_lock);
+  EXPECT_FALSE(fs::exists(lock));
+
+  verb.exit_code = 3;
+  EXPECT_EQ(drive_probe(write_prm(good), /*force=*/true), 3);
+  EXPECT_FALSE(fs::exists(lock));
+
+  verb.exit_code    = 0;
+  verb.throw_in_run = true;
+  EXPECT_THROW(drive_probe(write_prm(good), /*force=*/true),
+               std::runtime_error);
+  ::testing::internal::GetCapturedStdout(); // drive_probe did not finish
+  ::testing::internal::GetCapturedStderr();
+  barrier();
+  EXPECT_FALSE(fs::exists(lock));
+
+  verb.throw_in_run  = false;
+  verb.stoppable     = true;
+  verb.signal_in_run = SIGTERM;
+  EXPECT_EQ(drive_probe(write_prm(good), /*force=*/true), 128 + SIGTERM);
+  EXPECT_FALSE(fs::exists(lock));
+}
+
+// A verb that stops on signals sees the request and returns 128 + signo;
+// the signal does not end the process.
+TEST_F(DriverTest, SignalAsksAStoppableVerbToStop)
+{
+  verb.stoppable     = true;
+  verb.signal_in_run = SIGINT;
+  EXPECT_EQ(drive_probe(write_prm(good)), 130);
+  EXPECT_MESSAGE("SIGINT: stopping at the next record boundary");
+  EXPECT_EQ(verb.n_runs, 1);
+  // The next run starts without the request.
+  verb.signal_in_run = 0;
+  EXPECT_EQ(drive_probe(write_prm(good), /*force=*/true), 0);
+}
+
+TEST_F(DriverTest, ResumeOfAMissingOrEmptyDirectoryIsRefused)
+{
+  const auto out = dir / "out";
+  const auto prm = write_prm(good);
+  EXPECT_EQ(drive_probe(prm, /*force=*/false, /*resume=*/true), 2);
+  EXPECT_MESSAGE("nothing to resume: '" + out.string() +
+                 "' does not exist; start the run with: cohflow probe " +
+                 prm.string() + " --output " + out.string());
+  EXPECT_FALSE(fs::exists(out));
+  barrier(); // every rank has looked before rank 0 creates it
+  if (is_root())
+    fs::create_directories(out);
+  barrier();
+  EXPECT_EQ(drive_probe(prm, /*force=*/false, /*resume=*/true), 2);
+  EXPECT_MESSAGE("nothing to resume: '" + out.string() + "' is empty");
+  EXPECT_EQ(verb.n_runs, 0);
+  EXPECT_FALSE(fs::exists(out / "parameters.prm"));
+}
+
+TEST_F(DriverTest, ResumeOfAFinishedRunRewritesNothing)
+{
+  verb.finished_once_written = true;
+  const auto prm             = write_prm(good);
+  ASSERT_EQ(drive_probe(prm), 0);
+  const auto used    = dir / "out" / "parameters.prm";
+  const auto written = fs::last_write_time(used);
+  EXPECT_EQ(drive_probe(prm, /*force=*/false, /*resume=*/true), 0);
+  if (is_root()) // only rank 0 prints
+    {
+      EXPECT_NE(said.find("nothing to resume: the run in '" +
+                          (dir / "out").string() + "' is finished"),
+                std::string::npos)
+        << said;
+    }
+  EXPECT_EQ(verb.n_runs, 1);
+  EXPECT_EQ(fs::last_write_time(used), written);
+  EXPECT_FALSE(fs::exists(dir / "out" / ProbeVerb::lock_name));
 }
 
 namespace

@@ -196,6 +196,50 @@ TEST(Campaign, InterruptedAndResumedEqualsUninterrupted)
               3 * fits[0].parameters[0].error);
 }
 
+// A stop request (a signal, in the verb) hands out no more cells; a cell
+// that stops early (CellInterrupted) is not recorded and stays pending; the
+// resumed campaign gives the uninterrupted table.
+TEST(Campaign, StopHandsOutNoMoreAndInterruptedCellsStayPending)
+{
+  MicroModel    whole_model, part_model;
+  RheologyTable whole = grid();
+  run_campaign(whole, runner(whole_model), {});
+
+  std::atomic<int>  started{0};
+  std::atomic<bool> stop{false};
+  const CellRunner  stopping = [&](const CellTask &t) -> RunRecord {
+    if (++started == 5)
+      {
+        stop = true; // as the signal handler would, while cells run
+        throw CellInterrupted("stopped at strain 0.3");
+      }
+    return part_model(t);
+  };
+  CampaignOptions o;
+  o.threads        = 1;
+  o.stop_requested = [&] { return bool(stop); };
+  RheologyTable t  = grid();
+  const auto    r  = run_campaign(t, stopping, o);
+  EXPECT_EQ(r.ran, 4u);
+  EXPECT_EQ(r.failed, 0u);
+  EXPECT_EQ(r.interrupted, 1u);
+  EXPECT_EQ(r.pending, 16u);
+  EXPECT_EQ(started, 5); // none handed out after the stop
+  EXPECT_EQ(t.runs().size(), 4u);
+
+  const auto resumed = run_campaign(t, runner(part_model), {});
+  EXPECT_EQ(resumed.ran, 16u);
+  EXPECT_EQ(part_model.calls, 20);
+  EXPECT_TRUE(t.same_results(whole));
+
+  // A stop while no cell is running: the next one is not handed out.
+  MicroModel    counted;
+  RheologyTable u  = grid();
+  o.stop_requested = [&] { return counted.calls == 3; };
+  EXPECT_EQ(run_campaign(u, runner(counted), o).ran, 3u);
+  EXPECT_EQ(counted.calls, 3);
+}
+
 TEST(Campaign, RealShearCellGivesAPlausibleRecord)
 {
   // 80 disks, strain 3 at I = 0.2: a test of the plumbing into the DEM, not

@@ -1,6 +1,7 @@
 #include <coupling/output_directory.h>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 
@@ -67,5 +68,139 @@ TEST(OutputDirectory, FailedWriteLeavesTargetUntouchedAndNoTemporary)
   for ([[maybe_unused]] const auto &e : fs::directory_iterator(dir))
     ++n_files;
   EXPECT_EQ(n_files, 1u); // no temporary left behind
+  fs::remove_all(dir);
+}
+
+namespace
+{
+  std::string
+  this_host()
+  {
+    char name[256] = {};
+    gethostname(name, sizeof name - 1);
+    return name;
+  }
+
+  /// A lock file as another run would leave it.
+  void
+  plant_lock(const fs::path    &dir,
+             long               pid,
+             const std::string &host,
+             const std::string &process = "")
+  {
+    fs::create_directories(dir);
+    std::ofstream(dir / DirectoryLock::file_name)
+      << "pid " << pid << "\nhost " << host
+      << "\nsince 2026-01-01T00:00:00Z\ncommand cohflow calibrate c.prm\n"
+      << (process.empty() ? "" : "process " + process + "\n");
+  }
+
+  /// The refusal of a lock of @p dir, or empty if it was taken.
+  std::string
+  refusal(const fs::path &dir)
+  {
+    try
+      {
+        const DirectoryLock lock(dir);
+      }
+    catch (const OutputError &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+
+  // No process has a pid above Linux's largest pid_max (2^22).
+  constexpr long dead_pid = 99999999;
+} // namespace
+
+TEST(DirectoryLock, SecondHolderIsRefusedNamingTheFirst)
+{
+  const fs::path dir = fresh_dir("lock_second");
+  {
+    const DirectoryLock lock(dir, "cohflow shear a.prm");
+    EXPECT_TRUE(fs::exists(dir / DirectoryLock::file_name));
+    EXPECT_TRUE(lock.note().empty());
+    const auto holder = read_lock_holder(lock.file());
+    ASSERT_TRUE(holder);
+    EXPECT_EQ(holder->pid, getpid());
+    EXPECT_EQ(holder->host, this_host());
+    EXPECT_EQ(holder->command, "cohflow shear a.prm");
+    const std::string refused = refusal(dir);
+    EXPECT_NE(refused.find("'" + dir.string() + "' is in use by another run"),
+              std::string::npos)
+      << refused;
+    EXPECT_NE(refused.find("pid " + std::to_string(getpid()) + " on host " +
+                           this_host()),
+              std::string::npos)
+      << refused;
+    EXPECT_NE(refused.find("cohflow shear a.prm"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(dir / DirectoryLock::file_name)); // released
+  EXPECT_EQ(refusal(dir), "");
+  fs::remove_all(dir);
+}
+
+TEST(DirectoryLock, LockOfADeadProcessIsTakenOverWithANote)
+{
+  const fs::path dir = fresh_dir("lock_stale");
+  plant_lock(dir, dead_pid, this_host());
+  {
+    const DirectoryLock lock(dir);
+    EXPECT_NE(lock.note().find("took over the lock of '" + dir.string() +
+                               "' left by pid " + std::to_string(dead_pid)),
+              std::string::npos)
+      << lock.note();
+    EXPECT_NE(lock.note().find("no longer running"), std::string::npos);
+    EXPECT_EQ(read_lock_holder(lock.file())->pid, getpid());
+  }
+  EXPECT_FALSE(fs::exists(dir / DirectoryLock::file_name));
+  fs::remove_all(dir);
+}
+
+// A pid that runs again, but as a process started after the holder's.
+TEST(DirectoryLock, ReusedPidIsNotTakenForTheHolder)
+{
+  const fs::path dir = fresh_dir("lock_reused");
+  plant_lock(dir, getpid(), this_host(), "another-boot 12");
+  EXPECT_EQ(refusal(dir), "");
+  fs::remove_all(dir);
+}
+
+TEST(DirectoryLock, LockOfAnotherHostIsRespected)
+{
+  const fs::path dir = fresh_dir("lock_host");
+  plant_lock(dir, dead_pid, "elsewhere.example");
+  const std::string refused = refusal(dir);
+  EXPECT_NE(refused.find("pid " + std::to_string(dead_pid) +
+                         " on host elsewhere.example"),
+            std::string::npos)
+    << refused;
+  EXPECT_NE(refused.find("remove '" +
+                         (dir / DirectoryLock::file_name).string() + "'"),
+            std::string::npos)
+    << refused;
+  EXPECT_TRUE(fs::exists(dir / DirectoryLock::file_name)); // untouched
+  fs::remove_all(dir);
+}
+
+TEST(DirectoryLock, UnreadableLockIsRefused)
+{
+  const fs::path dir = fresh_dir("lock_garbage");
+  fs::create_directories(dir);
+  std::ofstream(dir / DirectoryLock::file_name) << "garbage";
+  EXPECT_NE(refusal(dir).find("does not say who holds it"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(DirectoryLock, TheLockFileIsNoResult)
+{
+  const fs::path      dir = fresh_dir("lock_no_result");
+  const DirectoryLock lock(dir);
+  EXPECT_FALSE(holds_results(dir));
+  EXPECT_NO_THROW(OutputDirectory(dir, ExistingResults::refuse));
+  write_text_atomically(dir / "a.txt", "result");
+  EXPECT_TRUE(holds_results(dir));
+  EXPECT_THROW(OutputDirectory(dir, ExistingResults::refuse), OutputError);
   fs::remove_all(dir);
 }

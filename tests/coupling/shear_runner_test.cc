@@ -77,6 +77,49 @@ TEST(ShearRunner, ResumedRunEqualsTheUninterruptedOneBitForBit)
   EXPECT_FALSE(std::filesystem::exists(file));
 }
 
+// A stop request (a signal, in the verbs) stops the run at the next record
+// boundary with a checkpoint off the checkpoint interval; the resumed run
+// is the uninterrupted one, bit for bit.
+TEST(ShearRunner, StoppedAtARecordBoundaryAndResumedEqualsTheUninterrupted)
+{
+  const auto file       = scratch("stop.checkpoint");
+  double     stopped_at = 0;
+  {
+    ShearRunner   first(tiny_cell(1.0), {}, bins, {file, 0.25});
+    ShearObserver observer;
+    int           records   = 0;
+    observer.after_record   = [&] { ++records; };
+    observer.stop_requested = [&] { return records == 7; };
+    EXPECT_FALSE(first.resume_or_prepare());
+    EXPECT_FALSE(first.shear(observer));
+    EXPECT_EQ(first.series().size(), 7u);
+    stopped_at = first.cell().strain();
+  }
+  EXPECT_NEAR(stopped_at, 0.35, 0.01); // not a checkpoint-interval strain
+  ShearRunner second(tiny_cell(1.0), {}, bins, {file, 0.25});
+  ASSERT_TRUE(second.resume_or_prepare());
+  EXPECT_EQ(second.session_start_strain(), stopped_at);
+  EXPECT_TRUE(second.shear());
+  EXPECT_TRUE(second.series() == whole_run());
+  second.remove_checkpoint();
+}
+
+// Asked at every record, false every time: the run is the plain one.
+TEST(ShearRunner, AStopNeverRequestedChangesNothing)
+{
+  ShearRunner   run(tiny_cell(1.0), {}, bins, {});
+  ShearObserver observer;
+  int           asked     = 0;
+  observer.stop_requested = [&] {
+    ++asked;
+    return false;
+  };
+  run.resume_or_prepare();
+  EXPECT_TRUE(run.shear(observer));
+  EXPECT_EQ(std::size_t(asked) + 1, run.series().size()); // not after the last
+  EXPECT_TRUE(run.series() == whole_run());
+}
+
 TEST(ShearRunner, CallerStateTravelsWithTheCheckpoint)
 {
   const auto          file = scratch("extra.checkpoint");

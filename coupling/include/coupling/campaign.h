@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,15 @@ namespace cohflow::coupling
   /// campaign adds this call's.
   using CellRunner = std::function<RunRecord(const CellTask &)>;
 
+  /// Thrown by a CellRunner whose cell stopped early because it was asked
+  /// to (a signal), keeping its checkpoint: the cell is not recorded (it
+  /// stays pending, to be resumed) and no more cells are handed out.
+  class CellInterrupted : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
+  };
+
   /// What the progress callback sees after each finished cell.
   struct CampaignProgress
   {
@@ -70,15 +80,20 @@ namespace cohflow::coupling
     /// Called on the gathering rank after each merged cell: persist the
     /// table (write_table, atomically).
     std::function<void(const RheologyTable &)> persist;
+    /// Asked on the gathering rank before each cell is handed out: true
+    /// hands out no more (the running cells end or stop on their own, see
+    /// CellInterrupted). Empty: never.
+    std::function<bool()> stop_requested;
   };
 
   struct CampaignReport
   {
-    std::size_t ran     = 0; ///< cells run in this session
-    std::size_t skipped = 0; ///< already in the table when we started
-    std::size_t failed  = 0; ///< of those run: status failed
-    std::size_t pending = 0; ///< still not run (max_cells reached)
-    double      seconds = 0;
+    std::size_t ran         = 0; ///< cells run in this session
+    std::size_t skipped     = 0; ///< already in the table when we started
+    std::size_t failed      = 0; ///< of those run: status failed
+    std::size_t pending     = 0; ///< still not run (max_cells reached, stopped)
+    std::size_t interrupted = 0; ///< of those handed out: CellInterrupted
+    double      seconds     = 0;
   };
 
   /// Runs the pending cells of @p table. Serial or threaded when MPI is not

@@ -32,6 +32,10 @@ namespace cohflow::coupling
     /// Called after every record of a running cell, from its thread, with
     /// the strain reached (progress lines); may be empty.
     std::function<void(const CellTask &, double strain)> on_record;
+    /// Asked after every record of a running cell, from its thread: true
+    /// stops the cell there with a checkpoint and run_shear_cell() throws
+    /// CellInterrupted. Empty: never.
+    std::function<bool()> stop_requested;
   };
 
   /// The checkpoint file of @p key's cell (empty if @p setup keeps none).

@@ -1,11 +1,13 @@
 #pragma once
 
 // Output rules shared by every run: a result is never overwritten without
-// --force, and a file is written under a temporary name and renamed, so an
-// interrupted run never leaves a half-written file.
+// --force, a file is written under a temporary name and renamed, so an
+// interrupted run never leaves a half-written file, and one run at a time
+// writes into a directory (DirectoryLock).
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -39,12 +41,77 @@ namespace cohflow::coupling
   write_text_atomically(const std::filesystem::path &target,
                         const std::string           &content);
 
+  /// Who holds a directory's lock, as its lock file records it.
+  struct LockHolder
+  {
+    long        pid = 0;
+    std::string host;
+    std::string since;   ///< UTC time the lock was taken
+    std::string command; ///< what runs there (may be empty)
+    /// Boot id and start time of the process (Linux), so that a pid reused
+    /// by another process after the holder died is not taken for it.
+    std::string process;
+
+    /// "pid 123 on host h, since ..., running ...".
+    std::string
+    describe() const;
+  };
+
+  /// Exclusive use of an output directory by one run: a lock file in it
+  /// (LockHolder) that a second run finds and is refused by, naming the
+  /// holder. The lock of a process that no longer runs on this host is
+  /// taken over (note()); one of a process on another host is respected,
+  /// since it cannot be checked from here. The destructor removes the file.
+  class DirectoryLock
+  {
+  public:
+    /// The lock file's name inside the directory it locks.
+    static constexpr const char *file_name = ".cohflow.lock";
+
+    /// Takes the lock of @p directory, creating the directory if needed;
+    /// @p command describes the run for a refused second writer. Throws
+    /// OutputError naming the directory and the holder when it is held.
+    DirectoryLock(const std::filesystem::path &directory,
+                  const std::string           &command = "");
+    ~DirectoryLock();
+    DirectoryLock(const DirectoryLock &) = delete;
+    DirectoryLock &
+    operator=(const DirectoryLock &) = delete;
+
+    const std::filesystem::path &
+    file() const
+    {
+      return file_;
+    }
+
+    /// A stale lock taken over ("took over ... left by pid ..."), or empty.
+    const std::string &
+    note() const
+    {
+      return note_;
+    }
+
+  private:
+    std::filesystem::path file_;
+    std::string           content; ///< what we wrote: removed only if intact
+    std::string           note_;
+  };
+
+  /// The holder recorded in @p lock_file; empty when the file is missing or
+  /// does not read as a lock.
+  std::optional<LockHolder>
+  read_lock_holder(const std::filesystem::path &lock_file);
+
+  /// Whether @p directory holds anything besides its lock file.
+  bool
+  holds_results(const std::filesystem::path &directory);
+
   /// The directory a run writes into.
   class OutputDirectory
   {
   public:
     /// Creates @p path if needed. Throws OutputError when it already holds
-    /// files and @p policy is ExistingResults::refuse.
+    /// files (its lock file aside) and @p policy is ExistingResults::refuse.
     OutputDirectory(std::filesystem::path path, ExistingResults policy);
 
     /// A directory that has already been checked and created (by rank 0

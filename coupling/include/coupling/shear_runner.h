@@ -52,6 +52,11 @@ namespace cohflow::coupling
     /// After every record, before the checkpoint it may trigger (so that
     /// what it changes is in that checkpoint).
     std::function<void()> after_record;
+    /// After every record and its checkpoint: true stops the run at this
+    /// record boundary, with a checkpoint (if the policy keeps any) from
+    /// which a resumed run continues bit for bit. Asked only there, so a
+    /// run that is never stopped takes exactly the same steps.
+    std::function<bool()> stop_requested;
   };
 
   /// One bin per mean diameter of the expected gap unless @p bins > 0.
@@ -84,8 +89,9 @@ namespace cohflow::coupling
     bool
     resume_or_prepare(const dem::ShearCell::Observer &progress = {});
 
-    /// Shears to the parameters' shear strain.
-    void
+    /// Shears to the parameters' shear strain; true when it got there,
+    /// false when the observer's stop_requested() stopped it first.
+    bool
     shear(const ShearObserver &observer = {});
 
     /// The steady-state summary, with the measured adhesion index of

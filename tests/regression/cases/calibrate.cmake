@@ -33,6 +33,20 @@ add_test(NAME regression.calibrate_kill_mid_cell
           ${COHFLOW_DEM_EXPECTED}/calibrate_tiny/table.csv)
 set_tests_properties(regression.calibrate_kill_mid_cell PROPERTIES
   LABELS regression TIMEOUT 600)
+
+# SIGTERM stops the campaign: no more cells handed out, the running ones
+# checkpointed at a record boundary and not recorded (exit 143, how to
+# continue); a second campaign in its directory is refused (also on 2
+# ranks); the resume gives the uninterrupted table and, once finished,
+# --resume does nothing.
+add_test(NAME regression.calibrate_signal
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_signal.sh
+          $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_tiny.prm
+          ${CMAKE_CURRENT_BINARY_DIR}/calibrate_signal ${NUMDIFF}
+          ${COHFLOW_DEM_EXPECTED}/calibrate_tiny/table.csv
+          "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe")
+set_tests_properties(regression.calibrate_signal PROPERTIES
+  LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 600)
 endif()
 
 # A bad grid is refused before any work, naming file, line and parameter;

@@ -33,3 +33,15 @@ add_test(NAME regression.shear_resume
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/shear_resume
           -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_resume.cmake)
 set_tests_properties(regression.shear_resume PROPERTIES LABELS regression)
+
+# SIGTERM stops a run at a record boundary with a checkpoint (exit 143, how
+# to continue); a second writer in its directory is refused (also on 2
+# ranks); --resume continues bit for bit, does nothing on a finished run and
+# refuses a missing or empty directory; a second signal stops at once.
+add_test(NAME regression.shear_signal
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_signal.sh
+          $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm
+          ${CMAKE_CURRENT_BINARY_DIR}/shear_signal
+          "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe")
+set_tests_properties(regression.shear_signal PROPERTIES
+  LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 600)
