@@ -32,12 +32,45 @@ namespace cohflow::apps
     {
       return b ? "true" : "false";
     }
+
+    void
+    declare_cell_shape(ParameterHandler &prm, const dem::ShearCellParameters &d)
+    {
+      prm.declare_entry("Width over height",
+                        str(d.width_over_height),
+                        Patterns::Double(0.05, 20),
+                        "Aspect ratio of the dense cell (periodic width / gap "
+                        "height).");
+    }
+
+    void
+    declare_cell_shape(ParameterHandler                 &prm,
+                       const dem::GravityFlowParameters &d)
+    {
+      prm.declare_entry("Width",
+                        str(d.width),
+                        Patterns::Double(3, 1e5),
+                        "Periodic length of the flow in mean diameters.");
+    }
+
+    void
+    parse_cell_shape(ParameterHandler &prm, dem::ShearCellParameters &cell)
+    {
+      cell.width_over_height = prm.get_double("Width over height");
+    }
+
+    void
+    parse_cell_shape(ParameterHandler &prm, dem::GravityFlowParameters &cell)
+    {
+      cell.width = prm.get_double("Width");
+    }
   } // namespace
 
+  template <typename Cell>
   void
   SampleParameters::declare_parameters(ParameterHandler &prm)
   {
-    const dem::ShearCellParameters d;
+    const Cell d;
     prm.enter_subsection("Sample");
     prm.declare_entry("Number of particles",
                       std::to_string(d.n_particles),
@@ -68,11 +101,7 @@ namespace cohflow::apps
                       std::to_string(d.seed),
                       Patterns::Integer(0),
                       "Seed of the random generation of the sample.");
-    prm.declare_entry("Width over height",
-                      str(d.width_over_height),
-                      Patterns::Double(0.05, 20),
-                      "Aspect ratio of the dense cell (periodic width / gap "
-                      "height).");
+    declare_cell_shape(prm, d);
     prm.declare_entry("Initial packing fraction",
                       str(d.initial_packing_fraction),
                       Patterns::Double(0.05, 0.6),
@@ -81,9 +110,9 @@ namespace cohflow::apps
     prm.leave_subsection();
   }
 
+  template <typename Cell>
   void
-  SampleParameters::parse_parameters(ParameterHandler         &prm,
-                                     dem::ShearCellParameters &cell)
+  SampleParameters::parse_parameters(ParameterHandler &prm, Cell &cell)
   {
     prm.enter_subsection("Sample");
     cell.n_particles = prm.get_integer("Number of particles");
@@ -93,7 +122,7 @@ namespace cohflow::apps
     cell.seed        = prm.get_integer("Seed");
     cell.size_law    = dem::value_named<dem::SizeDistribution::Law>(
       prm.get("Size distribution"));
-    cell.width_over_height        = prm.get_double("Width over height");
+    parse_cell_shape(prm, cell);
     cell.initial_packing_fraction = prm.get_double("Initial packing fraction");
     prm.leave_subsection();
     if (d_max < d_min)
@@ -104,6 +133,19 @@ namespace cohflow::apps
                              "; d_max >= d_min is required");
     cell.size_ratio = d_max / d_min;
   }
+
+  template void
+  SampleParameters::declare_parameters<dem::ShearCellParameters>(
+    ParameterHandler &);
+  template void
+  SampleParameters::declare_parameters<dem::GravityFlowParameters>(
+    ParameterHandler &);
+  template void
+  SampleParameters::parse_parameters(ParameterHandler &,
+                                     dem::ShearCellParameters &);
+  template void
+  SampleParameters::parse_parameters(ParameterHandler &,
+                                     dem::GravityFlowParameters &);
 
   void
   LoadingParameters::declare_parameters(ParameterHandler &prm)
@@ -220,7 +262,12 @@ namespace cohflow::apps
       "history), or such bonds held at their reference gap, so that only "
       "a pull at the adhesive limit opens them (held bond).");
     prm.leave_subsection();
+  }
 
+  void
+  CompactionParameters::declare_parameters(ParameterHandler &prm)
+  {
+    const dem::ShearCellParameters d;
     prm.enter_subsection("Compaction");
     prm.declare_entry("Time step",
                       str(d.compaction_time_step),
@@ -251,9 +298,9 @@ namespace cohflow::apps
     prm.leave_subsection();
   }
 
+  template <typename Cell>
   void
-  NumericsParameters::parse_parameters(ParameterHandler         &prm,
-                                       dem::ShearCellParameters &cell)
+  NumericsParameters::parse_parameters(ParameterHandler &prm, Cell &cell)
   {
     prm.enter_subsection("Numerics");
     cell.time_step  = prm.get_double("Time step");
@@ -284,7 +331,19 @@ namespace cohflow::apps
                            "must be below the Contact alert (" +
                              str(cell.contact_alert) +
                              "): pairs beyond it leave the contact problem");
+  }
 
+  template void
+  NumericsParameters::parse_parameters(ParameterHandler &,
+                                       dem::ShearCellParameters &);
+  template void
+  NumericsParameters::parse_parameters(ParameterHandler &,
+                                       dem::GravityFlowParameters &);
+
+  void
+  CompactionParameters::parse_parameters(ParameterHandler         &prm,
+                                         dem::ShearCellParameters &cell)
+  {
     prm.enter_subsection("Compaction");
     cell.compaction_time_step      = prm.get_double("Time step");
     cell.compaction_tolerance      = prm.get_double("Tolerance");
@@ -438,9 +497,10 @@ namespace cohflow::apps
   void
   ShearParameters::declare_parameters(ParameterHandler &prm)
   {
-    SampleParameters::declare_parameters(prm);
+    SampleParameters::declare_parameters<dem::ShearCellParameters>(prm);
     LoadingParameters::declare_parameters(prm);
     NumericsParameters::declare_parameters(prm);
+    CompactionParameters::declare_parameters(prm);
     RunParameters::declare_parameters(prm);
     MeasurementParameters::declare_parameters(prm);
     OutputParameters::declare_parameters(prm);
@@ -464,6 +524,7 @@ namespace cohflow::apps
     sample.parse_parameters(prm, cell);
     LoadingParameters::parse_parameters(prm, cell);
     NumericsParameters::parse_parameters(prm, cell);
+    CompactionParameters::parse_parameters(prm, cell);
     run.parse_parameters(prm, cell);
     measurements.parse_parameters(prm);
     output.parse_parameters(prm);

@@ -10,19 +10,24 @@
 
 #include <coupling/picture.h>
 #include <coupling/shear_run.h>
+#include <dem/gravity_flow.h>
 #include <dem/measurements.h>
 #include <dem/shear_cell.h>
 
 namespace cohflow::apps
 {
-  /// subsection Sample
+  /// subsection Sample: the grains, shared by the shear cell and the DEM
+  /// flows (`dem-flow`), and the cell's shape (the shear cell's aspect
+  /// ratio, a flow's width).
   struct SampleParameters
   {
     double d_min = 1, d_max = 10; ///< only d_max / d_min matters
+    template <typename Cell>
     static void
     declare_parameters(dealii::ParameterHandler &prm);
+    template <typename Cell>
     void
-    parse_parameters(dealii::ParameterHandler &prm, dem::ShearCellParameters &);
+    parse_parameters(dealii::ParameterHandler &prm, Cell &);
   };
 
   /// subsection Loading
@@ -34,8 +39,18 @@ namespace cohflow::apps
     parse_parameters(dealii::ParameterHandler &prm, dem::ShearCellParameters &);
   };
 
-  /// subsection Numerics (shear) and subsection Compaction
+  /// subsection Numerics, shared by the shear cell and the DEM flows
   struct NumericsParameters
+  {
+    static void
+    declare_parameters(dealii::ParameterHandler &prm);
+    template <typename Cell>
+    static void
+    parse_parameters(dealii::ParameterHandler &prm, Cell &);
+  };
+
+  /// subsection Compaction (the shear cell's preparation)
+  struct CompactionParameters
   {
     static void
     declare_parameters(dealii::ParameterHandler &prm);

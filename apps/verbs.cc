@@ -9,6 +9,10 @@ namespace cohflow::apps
   make_shear_verb();
   std::unique_ptr<Verb>
   make_calibrate_verb();
+  std::unique_ptr<Verb>
+  make_dem_flow_verb();
+  std::unique_ptr<Verb>
+  make_verify_verb();
 
   std::vector<std::unique_ptr<Verb>>
   make_verbs()
@@ -17,6 +21,8 @@ namespace cohflow::apps
     verbs.push_back(make_shear_verb());
     verbs.push_back(make_calibrate_verb());
     verbs.push_back(make_flow_verb());
+    verbs.push_back(make_dem_flow_verb());
+    verbs.push_back(make_verify_verb());
     return verbs;
   }
 } // namespace cohflow::apps

@@ -1,6 +1,8 @@
 #include <coupling/hdf5.h>
+#include <coupling/json.h>
 #include <coupling/material.h>
 #include <dem/adhesion_rule.h>
+#include <dem/gravity_flow.h>
 #include <dem/shear_cell.h>
 #include <dem/size_distribution.h>
 
@@ -44,16 +46,32 @@ namespace cohflow::coupling
   }
 
 
+  namespace
+  {
+    template <typename Cell>
+    GrainMaterial
+    material_of_cell(const Cell &cell)
+    {
+      GrainMaterial m;
+      m.size_ratio        = cell.size_ratio;
+      m.size_distribution = dem::name_of(cell.size_law);
+      m.friction          = cell.friction;
+      m.adhesion_rule     = dem::name_of(cell.adhesion_rule);
+      m.break_distance    = cell.adhesion_gap_tolerance;
+      return m;
+    }
+  } // namespace
+
   GrainMaterial
   material_of(const dem::ShearCellParameters &cell)
   {
-    GrainMaterial m;
-    m.size_ratio        = cell.size_ratio;
-    m.size_distribution = dem::name_of(cell.size_law);
-    m.friction          = cell.friction;
-    m.adhesion_rule     = dem::name_of(cell.adhesion_rule);
-    m.break_distance    = cell.adhesion_gap_tolerance;
-    return m;
+    return material_of_cell(cell);
+  }
+
+  GrainMaterial
+  material_of(const dem::GravityFlowParameters &cell)
+  {
+    return material_of_cell(cell);
   }
 
 
@@ -127,5 +145,17 @@ namespace cohflow::coupling
     m.adhesion_rule     = g.string_attribute("adhesion_rule");
     m.break_distance    = g.double_attribute("break_distance");
     return m;
+  }
+
+  std::string
+  material_json(const GrainMaterial &m)
+  {
+    using json::number;
+    using json::quoted;
+    return "{\n    \"size_ratio\": " + number(m.size_ratio) +
+           ",\n    \"size_distribution\": " + quoted(m.size_distribution) +
+           ",\n    \"friction\": " + number(m.friction) +
+           ",\n    \"adhesion_rule\": " + quoted(m.adhesion_rule) +
+           ",\n    \"break_distance\": " + number(m.break_distance) + "\n  }";
   }
 } // namespace cohflow::coupling

@@ -1,4 +1,5 @@
 #include <coupling/hdf5.h>
+#include <coupling/json.h>
 #include <coupling/output_directory.h>
 #include <coupling/shear_output.h>
 #include <coupling/version.h>
@@ -89,46 +90,9 @@ namespace cohflow::coupling
       pg.write("weight", s.profile.weight);
     }
 
-    // JSON numbers: 12 significant digits; NaN and infinities as null.
-    std::string
-    number(double x)
-    {
-      if (!std::isfinite(x))
-        return "null";
-      char text[32];
-      std::snprintf(text, sizeof text, "%.12g", x);
-      return text;
-    }
-
-    std::string
-    quoted(const std::string &s)
-    {
-      std::string out = "\"";
-      for (const char c : s)
-        if (c == '"' || c == '\\')
-          out += std::string("\\") + c;
-        else if (c == '\n')
-          out += "\\n";
-        else
-          out += c;
-      return out + "\"";
-    }
-
-    std::string
-    boolean(bool b)
-    {
-      return b ? "true" : "false";
-    }
-
-    std::string
-    material_object(const GrainMaterial &m)
-    {
-      return "{\n    \"size_ratio\": " + number(m.size_ratio) +
-             ",\n    \"size_distribution\": " + quoted(m.size_distribution) +
-             ",\n    \"friction\": " + number(m.friction) +
-             ",\n    \"adhesion_rule\": " + quoted(m.adhesion_rule) +
-             ",\n    \"break_distance\": " + number(m.break_distance) + "\n  }";
-    }
+    using json::boolean;
+    using json::number;
+    using json::quoted;
 
     std::string
     object(const NamedValues &values, const std::string &indent)
@@ -196,7 +160,7 @@ namespace cohflow::coupling
     out << "{\n  \"format\": \"cohflow shear summary\",\n"
         << "  \"format_version\": 1,\n"
         << "  \"nominal\": " << object(provenance.nominal, "  ") << ",\n"
-        << "  \"material\": " << material_object(provenance.material) << ",\n"
+        << "  \"material\": " << material_json(provenance.material) << ",\n"
         << "  \"solver\": " << object(provenance.solver, "  ") << ",\n"
         << "  \"steady\": {\n"
         << "    \"first_record\": " << s.steady.first << ",\n"

@@ -10,14 +10,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cell_building.h"
+
 namespace cohflow::dem
 {
   namespace
   {
+    using namespace building;
     constexpr double pi = 3.14159265358979323846;
-    /// Wall disks have the mean diameter; the walls' roughness is on that
-    /// scale.
-    constexpr double wall_radius = 0.5;
     /// Packing fraction assumed to size the periodic width.
     constexpr double dense_packing_fraction = 0.8;
 
@@ -29,128 +29,6 @@ namespace cohflow::dem
                                     field + ": " + what);
     }
 
-    double
-    uniform(std::mt19937_64 &rng)
-    {
-      return (rng() >> 11) * 0x1.0p-53;
-    }
-
-    /// The sample's law scaled to a unit number-mean diameter (the cell's
-    /// length unit).
-    SizeDistribution
-    unit_mean_distribution(const ShearCellParameters &p)
-    {
-      const SizeDistribution shape{1.0, p.size_ratio, p.size_law};
-      const double           scale = 1 / shape.mean_diameter();
-      return {scale, p.size_ratio * scale, p.size_law};
-    }
-
-    struct PlacedDisk
-    {
-      double x, y, r;
-    };
-
-    /// Random sequential addition of disks (largest first) into
-    /// [0, width) x [y0, y0 + height), periodic in x; the box grows by one
-    /// d_max whenever a disk finds no place in many trials.
-    class RandomPlacement
-    {
-    public:
-      RandomPlacement(double width, double y0, double height, double d_max)
-        : width_(width)
-        , y0_(y0)
-        , height_(height)
-        , cell_(d_max)
-        , nx_(std::max(1, int(width / d_max)))
-      {}
-
-      PlacedDisk
-      place(double r, std::mt19937_64 &rng)
-      {
-        constexpr int trials_before_growing = 5000;
-        for (;;)
-          {
-            for (int t = 0; t < trials_before_growing; ++t)
-              {
-                const PlacedDisk d{width_ * uniform(rng),
-                                   y0_ + r + (height_ - 2 * r) * uniform(rng),
-                                   r};
-                if (fits(d))
-                  {
-                    insert(d);
-                    return d;
-                  }
-              }
-            height_ += cell_;
-          }
-      }
-
-    private:
-      int
-      column(double x) const
-      {
-        return std::min(nx_ - 1, int(x / width_ * nx_));
-      }
-      int
-      row(double y) const
-      {
-        return int((y - y0_) / cell_);
-      }
-
-      bool
-      fits(const PlacedDisk &d) const
-      {
-        const int c = column(d.x), r = row(d.y);
-        for (int dr = -1; dr <= 1; ++dr)
-          for (int dc = -1; dc <= 1; ++dc)
-            {
-              const int rr = r + dr;
-              if (rr < 0 || rr >= int(cells_.size()) / nx_)
-                continue;
-              const int cc = (c + dc + nx_) % nx_;
-              for (const auto &o : cells_[rr * nx_ + cc])
-                {
-                  double dx       = std::abs(d.x - o.x);
-                  dx              = std::min(dx, width_ - dx);
-                  const double dy = d.y - o.y;
-                  if (dx * dx + dy * dy < (d.r + o.r) * (d.r + o.r))
-                    return false;
-                }
-            }
-        return true;
-      }
-
-      void
-      insert(const PlacedDisk &d)
-      {
-        const std::size_t needed = std::size_t(row(d.y) + 2) * nx_;
-        if (cells_.size() < needed)
-          cells_.resize(needed);
-        cells_[row(d.y) * nx_ + column(d.x)].push_back(d);
-      }
-
-      double                               width_, y0_, height_, cell_;
-      int                                  nx_;
-      std::vector<std::vector<PlacedDisk>> cells_;
-    };
-
-    SolverSettings
-    shear_settings(const ShearCellParameters &p, double width)
-    {
-      SolverSettings s;
-      s.time_step            = p.time_step;
-      s.friction             = p.friction;
-      s.tolerance            = p.tolerance;
-      s.max_sweeps           = p.max_sweeps;
-      s.alternate_directions = p.alternate_sweep_directions;
-      s.relaxation           = p.relaxation;
-      s.sweep_order          = p.sweep_order;
-      s.acceleration         = p.acceleration;
-      s.neighbour_margin     = p.neighbour_margin;
-      s.contact_alert        = p.contact_alert;
-      s.periodic_width       = width;
-      return s;
-    }
   } // namespace
 
   void
@@ -206,7 +84,7 @@ namespace cohflow::dem
 
   ShearCell::ShearCell(const ShearCellParameters &parameters)
     : parameters_((parameters.validate(), parameters))
-    , engine_(shear_settings(parameters, 0))
+    , engine_(solver_settings(parameters, 0))
     , rng_(parameters.seed)
   {}
 
@@ -215,7 +93,8 @@ namespace cohflow::dem
   void
   ShearCell::generate_sample()
   {
-    const auto psd       = unit_mean_distribution(parameters_);
+    const auto psd =
+      unit_mean_distribution(parameters_.size_ratio, parameters_.size_law);
     const auto diameters = psd.sample(parameters_.n_particles, rng_);
     particle_area_       = 0;
     for (const double d : diameters)
@@ -225,18 +104,9 @@ namespace cohflow::dem
 
     const double loose_height =
       particle_area_ / (parameters_.initial_packing_fraction * width_);
-    RandomPlacement placement(width_, wall_radius, loose_height, psd.d_max);
-    std::vector<PlacedDisk> disks;
-    for (const double d : diameters)
-      disks.push_back(placement.place(0.5 * d, rng_));
-
-    // Number the disks row by row so that contacts between neighbours touch
-    // nearby memory (the sweep's locality).
-    std::sort(disks.begin(), disks.end(), [&](const auto &a, const auto &b) {
-      const int ra = int(a.y / psd.d_max), rb = int(b.y / psd.d_max);
-      return ra != rb ? ra < rb : a.x < b.x;
-    });
-    engine_.settings() = shear_settings(parameters_, width_);
+    const auto disks = random_sample(
+      diameters, width_, wall_radius, loose_height, psd.d_max, rng_);
+    engine_.settings() = solver_settings(parameters_, width_);
     double top         = 0;
     for (const auto &d : disks)
       {
@@ -249,14 +119,9 @@ namespace cohflow::dem
   void
   ShearCell::add_walls(double bottom_y, double top_y)
   {
-    const int    n = std::max(3, int(std::ceil(width_ / (2 * wall_radius))));
-    const double spacing = width_ / n; // <= one diameter: no holes
-    std::vector<Eigen::Vector2d> offsets;
-    for (int k = 0; k < n; ++k)
-      offsets.emplace_back((k + 0.5) * spacing - 0.5 * width_, 0.0);
-    const std::vector<double> radii(n, wall_radius);
-    const double              mass    = top_wall_mass();
-    const double              inertia = mass * width_ * width_ / 12;
+    const auto [offsets, radii] = rough_wall(width_);
+    const double mass           = top_wall_mass();
+    const double inertia        = mass * width_ * width_ / 12;
 
     bottom_wall_ = engine_.add_cluster(
       {0.5 * width_, bottom_y}, offsets, radii, mass, inertia);
@@ -319,7 +184,7 @@ namespace cohflow::dem
   void
   ShearCell::start_shear()
   {
-    engine_.settings() = shear_settings(parameters_, width_);
+    engine_.settings() = solver_settings(parameters_, width_);
     if (parameters_.adhesion_index > 0 ||
         parameters_.cohesive_path_without_adhesion)
       engine_.enable_adhesion(chi(),
@@ -415,7 +280,8 @@ namespace cohflow::dem
   double
   ShearCell::d_min() const
   {
-    return unit_mean_distribution(parameters_).d_min;
+    return unit_mean_distribution(parameters_.size_ratio, parameters_.size_law)
+      .d_min;
   }
 
   std::vector<std::string>
@@ -456,19 +322,14 @@ namespace cohflow::dem
       double        inertial_number, adhesion_index, top_wall_mass, time_step;
     };
 
-    using Fields = std::vector<std::pair<std::string, std::string>>;
 
     /// The fields a resumed run must share with the one that wrote the
     /// checkpoint, exactly (%.17g round-trips a double).
     Fields
     physics_fields(const ShearCellParameters &p)
     {
-      const auto text = [](double v) {
-        char buffer[32];
-        std::snprintf(buffer, sizeof buffer, "%.17g", v);
-        return std::string(buffer);
-      };
-      Fields fields{{"n_particles", std::to_string(p.n_particles)},
+      const auto text = exact_text;
+      Fields     fields{{"n_particles", std::to_string(p.n_particles)},
                     {"size_ratio", text(p.size_ratio)},
                     {"size_distribution", name_of(p.size_law)},
                     {"friction", text(p.friction)},
@@ -555,32 +416,6 @@ namespace cohflow::dem
       return physics_fields(p);
     }
 
-    void
-    write_fields(std::ostream &out, const Fields &fields)
-    {
-      binary::write(out, static_cast<std::uint64_t>(fields.size()));
-      for (const auto &[name, value] : fields)
-        {
-          binary::write(out, name);
-          binary::write(out, value);
-        }
-    }
-
-    Fields
-    read_fields(std::istream &in)
-    {
-      std::uint64_t n = 0;
-      binary::read(in, n);
-      if (n > 1000)
-        throw std::runtime_error("checkpoint: implausible field count");
-      Fields fields(n);
-      for (auto &[name, value] : fields)
-        {
-          binary::read(in, name);
-          binary::read(in, value);
-        }
-      return fields;
-    }
   } // namespace
 
   void

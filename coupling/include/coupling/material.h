@@ -15,7 +15,8 @@
 namespace cohflow::dem
 {
   struct ShearCellParameters;
-}
+  struct GravityFlowParameters;
+} // namespace cohflow::dem
 
 namespace cohflow::coupling::hdf5
 {
@@ -45,6 +46,14 @@ namespace cohflow::coupling
   /// The material of a shear cell.
   GrainMaterial
   material_of(const dem::ShearCellParameters &cell);
+
+  /// The material of a gravity-driven DEM flow (the same grains' fields).
+  GrainMaterial
+  material_of(const dem::GravityFlowParameters &cell);
+
+  /// The material as a JSON object (indented as a summary's member).
+  std::string
+  material_json(const GrainMaterial &material);
 
   /// One line: "size ratio 10 (uniform area), mu_s 0.4, adhesion rule
   /// 'contact history', break distance 0.0001 d".

@@ -1,0 +1,103 @@
+#include <coupling/curve_plot.h>
+#include <coupling/gnuplot.h>
+#include <coupling/output_directory.h>
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace cohflow::coupling
+{
+  namespace
+  {
+    /// One gnuplot data block per curve (x y dx dy), blank-line separated.
+    std::string
+    data_blocks(const CurvePlot &plot)
+    {
+      std::ostringstream out;
+      out << std::setprecision(10);
+      for (const auto &c : plot.curves)
+        {
+          out << "# " << c.title << ": x y x_error y_error\n";
+          for (std::size_t k = 0; k < c.x.size(); ++k)
+            {
+              const double dx = k < c.x_error.size() ? c.x_error[k] : 0;
+              const double dy = k < c.y_error.size() ? c.y_error[k] : 0;
+              if (std::isfinite(c.x[k]) && std::isfinite(c.y[k]))
+                out << c.x[k] << ' ' << c.y[k] << ' '
+                    << (std::isfinite(dx) ? dx : 0) << ' '
+                    << (std::isfinite(dy) ? dy : 0) << '\n';
+            }
+          out << "\n\n";
+        }
+      return out.str();
+    }
+
+    std::string
+    style(const PlotCurve &c)
+    {
+      const std::string colour = " lc '" + c.colour + "'";
+      if (!c.x_error.empty())
+        return "using 1:2:3 with xerrorbars pt 7 ps 0.6" + colour;
+      if (!c.y_error.empty())
+        return "using 1:2:4 with yerrorbars pt 7 ps 0.6" + colour;
+      return c.line ? "using 1:2 with lines lw 2" + colour :
+                      "using 1:2 with points pt 7 ps 0.6" + colour;
+    }
+
+    std::string
+    script(const CurvePlot &plot, const std::string &data)
+    {
+      std::ostringstream out;
+      out << std::setprecision(10)
+          << "# Written by cohflow (coupling/curve_plot.cc); gnuplot -e "
+             "\"outfile='x.png'\" this.gp\n"
+          << "set terminal pngcairo size 800,800 font ',11'\n"
+          << "set output outfile\n"
+          << "set title \"" << plot.title << "\" noenhanced\n"
+          << "set xlabel '" << plot.x_label << "'\nset ylabel '" << plot.y_label
+          << "'\nset grid\nset key top left\n";
+      if (plot.log_x)
+        out << "set logscale x\n";
+      if (plot.shaded_y)
+        out << "set object 1 rect from graph 0, first " << plot.shaded_y->first
+            << " to graph 1, first " << plot.shaded_y->second
+            << " fc rgb 'gray85' fs solid 0.6 noborder behind\n"
+            << "set label 1 '" << plot.shaded_label << "' at graph 0.6, first "
+            << 0.5 * (plot.shaded_y->first + plot.shaded_y->second)
+            << " tc 'gray30'\n";
+      for (std::size_t k = 0; k < plot.y_marks.size(); ++k)
+        out << "set arrow from graph 0, first " << plot.y_marks[k]
+            << " to graph 1, first " << plot.y_marks[k]
+            << " nohead dt 2 lc 'gray40'\n";
+      out << "plot ";
+      for (std::size_t k = 0; k < plot.curves.size(); ++k)
+        out << (k ? ", \\\n     " : "") << "'" << data << "' index " << k << " "
+            << style(plot.curves[k]) << " title \"" << plot.curves[k].title
+            << "\"";
+      out << "\n";
+      return out.str();
+    }
+  } // namespace
+
+  std::string
+  write_curve_plot(const std::filesystem::path &png,
+                   const CurvePlot             &plot,
+                   const std::string           &gnuplot)
+  {
+    auto data = png, gp = png;
+    data.replace_extension(".dat");
+    gp.replace_extension(".gp");
+    try
+      {
+        write_text_atomically(data, data_blocks(plot));
+        write_text_atomically(gp, script(plot, data.filename().string()));
+        render_png(png, gp, gnuplot);
+      }
+    catch (const std::exception &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
+} // namespace cohflow::coupling

@@ -1,0 +1,123 @@
+#include <coupling/gravity_flow_output.h>
+#include <coupling/verification.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cohflow::coupling
+{
+  namespace
+  {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+    double
+    relative(double value, double reference)
+    {
+      return reference != 0 ? (value - reference) / std::abs(reference) : nan;
+    }
+
+    /// Trapezoidal integral of f over [a, b] on n intervals.
+    template <typename F>
+    double
+    integral(F f, double a, double b, int n = 400)
+    {
+      const double dz  = (b - a) / n;
+      double       sum = 0;
+      for (int k = 0; k <= n; ++k)
+        sum += (k == 0 || k == n ? 0.5 : 1.0) * f(a + k * dz);
+      return sum * dz;
+    }
+  } // namespace
+
+  double
+  continuum_velocity(const ContinuumProfile &c, double z)
+  {
+    if (c.z.size() < 2 || z < c.z.front() - 1e-12 || z > c.z.back() + 1e-12)
+      return nan;
+    const auto        it = std::upper_bound(c.z.begin(), c.z.end(), z);
+    const std::size_t k =
+      std::min<std::size_t>(c.z.size() - 2,
+                            std::max<std::ptrdiff_t>(0, it - c.z.begin() - 1));
+    const double s = (z - c.z[k]) / (c.z[k + 1] - c.z[k]);
+    return (1 - s) * c.u[k] + s * c.u[k + 1];
+  }
+
+  double
+  dem_plug(const CoarseGrainedProfile &dem,
+           double                      z_low,
+           double                      z_high,
+           const ComparisonRules      &rules)
+  {
+    const auto &rate    = dem.column("shear_rate").value;
+    double      largest = 0;
+    for (std::size_t k = 0; k < dem.y.size(); ++k)
+      if (dem.y[k] >= z_low && dem.y[k] <= z_high && std::isfinite(rate[k]))
+        largest = std::max(largest, std::abs(rate[k]));
+    const double threshold = rules.plug_fraction * largest;
+    if (!rules.chute)
+      {
+        // Down from the top of the sheared region while the rate is low.
+        double edge = z_high;
+        for (std::size_t k = dem.y.size(); k-- > 0;)
+          if (dem.y[k] <= z_high && dem.y[k] >= z_low)
+            {
+              if (std::abs(rate[k]) > threshold)
+                break;
+              edge = dem.y[k];
+            }
+        return edge < z_high ? z_high + rules.exclusion - edge : 0.0;
+      }
+    // Out from the centre while the rate is low, on both sides.
+    const double centre = 0.5 * (z_low + z_high);
+    double       reach  = 0;
+    for (std::size_t k = 0; k < dem.y.size(); ++k)
+      if (dem.y[k] >= z_low && dem.y[k] <= z_high &&
+          std::abs(rate[k]) > threshold)
+        {
+          const double d = std::abs(dem.y[k] - centre);
+          reach          = reach == 0 ? d : std::min(reach, d);
+        }
+    return reach;
+  }
+
+  ProfileComparison
+  compare_profiles(const CoarseGrainedProfile &dem,
+                   const ContinuumProfile     &continuum,
+                   const ComparisonRules      &rules)
+  {
+    ProfileComparison c;
+    const double      depth = continuum.depth;
+    c.z_low                 = rules.exclusion;
+    c.z_high                = depth - rules.exclusion;
+    const auto &u           = dem.column("u_x").value;
+    double      diff2 = 0, norm2 = 0;
+    for (std::size_t k = 0; k < dem.y.size(); ++k)
+      if (dem.y[k] >= c.z_low && dem.y[k] <= c.z_high)
+        {
+          const double uc = continuum_velocity(continuum, dem.y[k]);
+          if (!std::isfinite(uc) || !std::isfinite(u[k]))
+            continue;
+          diff2 += (uc - u[k]) * (uc - u[k]);
+          norm2 += u[k] * u[k];
+          ++c.n_points;
+        }
+    c.l2_error = norm2 > 0 ? std::sqrt(diff2 / norm2) : nan;
+
+    c.flux_dem =
+      integral([&](double z) { return interpolate(dem, "u_x", z); }, 0, depth);
+    c.flux_continuum =
+      integral([&](double z) { return continuum_velocity(continuum, z); },
+               0,
+               depth);
+    c.flux_error = relative(c.flux_continuum, c.flux_dem);
+
+    const double z_velocity = rules.chute ? 0.5 * depth : depth;
+    c.velocity_dem          = interpolate(dem, "u_x", z_velocity);
+    c.velocity_continuum    = continuum_velocity(continuum, z_velocity);
+    c.velocity_error        = relative(c.velocity_continuum, c.velocity_dem);
+    c.plug_dem              = dem_plug(dem, c.z_low, c.z_high, rules);
+    c.plug_continuum        = continuum.plug_thickness;
+    return c;
+  }
+} // namespace cohflow::coupling
