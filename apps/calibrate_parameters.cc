@@ -2,6 +2,8 @@
 
 #include <deal.II/base/utilities.h>
 
+#include <coupling/version.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -273,5 +275,21 @@ namespace cohflow::apps
         // description): the material is not known.
         return std::nullopt;
       }
+  }
+
+  coupling::RheologyTable
+  CalibrateParameters::new_table(const std::string &parameters_text) const
+  {
+    coupling::RheologyTable table(campaign.inertial_numbers,
+                                  campaign.adhesion_indices,
+                                  campaign.replicas);
+    auto                   &p = table.provenance;
+    p.campaign_parameters     = parameters_text;
+    p.code_version            = coupling::code_version();
+    p.git_revision            = coupling::git_revision();
+    p.created                 = coupling::utc_now();
+    p.base_seed               = shear.cell.seed;
+    p.material                = coupling::material_of(shear.cell);
+    return table;
   }
 } // namespace cohflow::apps

@@ -60,6 +60,11 @@ namespace cohflow::apps
     /// number of records per cell).
     coupling::ShearCellSetup
     cell_setup(std::size_t i_index) const;
+
+    /// An empty table of this campaign's grid, its provenance stamped
+    /// (@p parameters_text: the campaign's parameter file).
+    coupling::RheologyTable
+    new_table(const std::string &parameters_text) const;
   };
 
   /// The material of the cells of @p table: recorded in it, or, for a table

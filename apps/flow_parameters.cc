@@ -322,6 +322,7 @@ namespace cohflow::apps
     RheologyChoice::declare_parameters(prm);
     DiscretizationParameters::declare_parameters(prm);
     NonlinearSolverParameters::declare_parameters(prm);
+    OnTheFlyParameters::declare_parameters(prm);
   }
 
   void
@@ -332,6 +333,7 @@ namespace cohflow::apps
     rheology.parse_parameters(prm);
     discretization.parse_parameters(prm);
     nonlinear.parse_parameters(prm);
+    on_the_fly.parse_parameters(prm);
 
     refuse_ignored_adhesion();
     law = build_law();

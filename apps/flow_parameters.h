@@ -12,6 +12,8 @@
 #include <memory>
 #include <string>
 
+#include "on_the_fly_parameters.h"
+
 namespace cohflow::apps
 {
   /// subsection Scene
@@ -78,6 +80,8 @@ namespace cohflow::apps
     RheologyChoice            rheology;
     DiscretizationParameters  discretization;
     NonlinearSolverParameters nonlinear;
+    /// Used when Rheology/Model = on the fly.
+    OnTheFlyParameters on_the_fly;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

@@ -301,4 +301,22 @@ namespace cohflow::apps
       out += "; ...";
     return out;
   }
+
+  std::string
+  subsection_text(const dealii::ParameterHandler &prm, const std::string &name)
+  {
+    std::ostringstream all;
+    prm.print_parameters(all, dealii::ParameterHandler::ShortPRM);
+    std::istringstream in(all.str());
+    std::ostringstream out;
+    bool               inside = false;
+    for (std::string line; std::getline(in, line);)
+      if (!inside)
+        inside = line == "subsection " + name;
+      else if (line == "end")
+        break;
+      else
+        out << (line.rfind("  ", 0) == 0 ? line.substr(2) : line) << "\n";
+    return out.str();
+  }
 } // namespace cohflow::apps

@@ -94,4 +94,10 @@ namespace cohflow::apps
   /// "a/b" for a subsection path.
   std::string
   join(const std::vector<std::string> &subsection);
+
+  /// The entries of top-level subsection @p name of @p prm as a parameter
+  /// file of their own (a ShortPRM print, de-indented): a nested verb's
+  /// file (verify's DEM flow, on-the-fly calibration's micro cell).
+  std::string
+  subsection_text(const dealii::ParameterHandler &prm, const std::string &name);
 } // namespace cohflow::apps

@@ -214,16 +214,7 @@ namespace cohflow::apps
               }
             // A fresh campaign (--force) must not continue stale cells.
             std::filesystem::remove_all(checkpoint_directory());
-            table                 = coupling::RheologyTable(c.inertial_numbers,
-                                            c.adhesion_indices,
-                                            c.replicas);
-            auto &p               = table.provenance;
-            p.campaign_parameters = context.parameters_text;
-            p.code_version        = coupling::code_version();
-            p.git_revision        = coupling::git_revision();
-            p.created             = coupling::utc_now();
-            p.base_seed           = parameters.shear.cell.seed;
-            p.material = coupling::material_of(parameters.shear.cell);
+            table = parameters.new_table(context.parameters_text);
             coupling::write_table(table_file(), table);
             std::filesystem::create_directories(checkpoint_directory());
           }

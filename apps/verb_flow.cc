@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "flow_parameters.h"
+#include "on_the_fly_flow.h"
 #include "verb.h"
 
 namespace cohflow::apps
@@ -45,6 +46,19 @@ namespace cohflow::apps
       int
       run(const RunContext &context) override
       {
+        if (parameters.rheology.model == "on the fly")
+          {
+            try
+              {
+                return OnTheFlyCalibration(parameters, context).run();
+              }
+            catch (const std::exception &e)
+              {
+                std::cerr << "cohflow flow: on the fly: " << e.what()
+                          << std::endl;
+                return 2;
+              }
+          }
         // The solver writes the law's coverage (a table's) with the
         // summary; the reference profile and the flow-curve checks do not
         // count as queries (UncountedQueries): the coverage is the solve's.

@@ -23,25 +23,6 @@ namespace cohflow::apps
       return out.str();
     }
 
-    /// The lines of subsection @p name of a ShortPRM print, de-indented.
-    std::string
-    subsection_text(const ParameterHandler &prm, const std::string &name)
-    {
-      std::ostringstream all;
-      prm.print_parameters(all, ParameterHandler::ShortPRM);
-      std::istringstream in(all.str());
-      std::ostringstream out;
-      bool               inside = false;
-      for (std::string line; std::getline(in, line);)
-        if (!inside)
-          inside = line == "subsection " + name;
-        else if (line == "end")
-          break;
-        else
-          out << (line.rfind("  ", 0) == 0 ? line.substr(2) : line) << "\n";
-      return out.str();
-    }
-
     /// The DEM flow the continuum scene implies: its kind, slope,
     /// confinement and Bond number.
     void

@@ -496,6 +496,18 @@ namespace cohflow::coupling
                const CellRunner      &runner,
                const CampaignOptions &options)
   {
+    const auto wanted_cells = [](const RheologyTable   &t,
+                                 const CampaignOptions &o) {
+      auto cells = pending_cells(t);
+      if (o.wanted)
+        cells.erase(std::remove_if(cells.begin(),
+                                   cells.end(),
+                                   [&](const CellTask &c) {
+                                     return !o.wanted(c.key);
+                                   }),
+                    cells.end());
+      return cells;
+    };
     int mpi_on = 0, rank = 0, n_ranks = 1;
     MPI_Initialized(&mpi_on);
     MPI_Comm comm = MPI_COMM_NULL;
@@ -510,7 +522,7 @@ namespace cohflow::coupling
       serve(runner, comm);
     else
       {
-        Dispenser dispenser(pending_cells(table),
+        Dispenser dispenser(wanted_cells(table, options),
                             options.max_cells,
                             options.stop_requested);
         Gatherer  gatherer(table, options, dispenser.n_to_run());
@@ -522,7 +534,7 @@ namespace cohflow::coupling
                n_ranks);
         report         = gatherer.report;
         report.skipped = table.runs().size() - report.ran;
-        report.pending = table.n_cells() - table.runs().size();
+        report.pending = wanted_cells(table, options).size();
         report.seconds = seconds_since(gatherer.start);
       }
     if (mpi_on)

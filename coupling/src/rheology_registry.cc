@@ -243,6 +243,21 @@ namespace cohflow::coupling
                      "('Table file'; refused if its fits are missing or "
                      "failed)",
                      make_fitted_table_rheology});
+        // The on-the-fly law proper is built by the flow's calibration
+        // loop (apps/, coupling/on_the_fly.h) round by round, from a table
+        // that grows; what the registry builds is its prior, the law of
+        // the queries no cell answers yet.
+        e.push_back(
+          {"on the fly",
+           "DEM shear cells computed where the solve needs them, into "
+           "'Table file' (subsection On the fly); queries the table cannot "
+           "answer yet use the closed-form cohesive law of these "
+           "coefficients (the prior)",
+           [](const RheologyParameters &p) {
+             return std::make_unique<CohesiveMuI>(p,
+                                                  "on the fly (prior: "
+                                                  "cohesive mu(I))");
+           }});
         return e;
       }();
       return entries;

@@ -14,19 +14,14 @@
 #include <string>
 
 #include "../scratch.h"
+#include "cohflow_process.h"
 
 namespace
 {
   namespace fs = std::filesystem;
 
-  std::string
-  read(const fs::path &file)
-  {
-    std::ifstream      in(file);
-    std::ostringstream out;
-    out << in.rdbuf();
-    return out.str();
-  }
+  using cohflow::testing::read_file;
+  using cohflow::testing::run_cohflow;
 
   /// A case on the shipped table, with a DEM flow of 150 disks over 10 d
   /// (the table's grains) and a loose steady rule; @p dem_extra goes into
@@ -61,20 +56,6 @@ namespace
       << verification_extra << "end\n";
     return file;
   }
-
-  /// Runs cohflow with @p arguments; returns its exit code, its stderr in
-  /// @p errors.
-  int
-  run_cohflow(const std::string &arguments, std::string &errors)
-  {
-    const auto err = cohflow::testing::scratch_file("verify", "stderr.txt");
-    const int  status =
-      std::system((std::string(COHFLOW_BINARY) + " " + arguments +
-                   " > /dev/null 2> " + err.string())
-                    .c_str());
-    errors = read(err);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
 } // namespace
 
 TEST(Verify, ShortRealPlaneRunsThroughThePipelineAndIsReused)
@@ -94,7 +75,7 @@ TEST(Verify, ShortRealPlaneRunsThroughThePipelineAndIsReused)
                            "dem/parameters.prm",
                            "continuum/summary.json"})
     EXPECT_TRUE(fs::exists(dir / file)) << file;
-  const std::string json = read(dir / "verify.json");
+  const std::string json = read_file(dir / "verify.json");
   using cohflow::coupling::json::find_number;
   const double l2 = find_number(json, "l2_error");
   EXPECT_TRUE(std::isfinite(l2) && l2 > 0) << json;
@@ -104,7 +85,7 @@ TEST(Verify, ShortRealPlaneRunsThroughThePipelineAndIsReused)
   EXPECT_GT(find_number(json, "local_points"), 5) << json;
   // The continuum ran on the DEM's layer.
   EXPECT_DOUBLE_EQ(find_number(json, "depth"),
-                   find_number(read(dir / "dem/summary.json"),
+                   find_number(read_file(dir / "dem/summary.json"),
                                "equivalent_depth"));
 
   // The same case pointed at that DEM result reuses it: same numbers.
@@ -119,7 +100,7 @@ TEST(Verify, ShortRealPlaneRunsThroughThePipelineAndIsReused)
                         errors),
             0)
     << errors;
-  const std::string reused = read(again / "verify.json");
+  const std::string reused = read_file(again / "verify.json");
   EXPECT_NE(reused.find("\"dem_reused\": true"), std::string::npos);
   EXPECT_DOUBLE_EQ(find_number(reused, "l2_error"), l2);
 

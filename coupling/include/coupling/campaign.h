@@ -80,6 +80,10 @@ namespace cohflow::coupling
     /// Called on the gathering rank after each merged cell: persist the
     /// table (write_table, atomically).
     std::function<void(const RheologyTable &)> persist;
+    /// Which of the table's pending cells to run (empty: all of them), on
+    /// every rank alike: on-the-fly calibration runs only those a solve
+    /// asked for.
+    std::function<bool(const CellKey &)> wanted;
     /// Asked on the gathering rank before each cell is handed out: true
     /// hands out no more (the running cells end or stop on their own, see
     /// CellInterrupted). Empty: never.
@@ -91,7 +95,7 @@ namespace cohflow::coupling
     std::size_t ran         = 0; ///< cells run in this session
     std::size_t skipped     = 0; ///< already in the table when we started
     std::size_t failed      = 0; ///< of those run: status failed
-    std::size_t pending     = 0; ///< still not run (max_cells reached, stopped)
+    std::size_t pending     = 0; ///< wanted, still not run (max_cells, stop)
     std::size_t interrupted = 0; ///< of those handed out: CellInterrupted
     double      seconds     = 0;
   };

@@ -1,0 +1,11 @@
+# On-the-fly calibration: the tiny DEM case gives the same cells, table and
+# profile on 1 and on 2 ranks (the continuum distributed, the cells farmed
+# out over the ranks; tests/regression/prm/on_the_fly_ranks.sh).
+add_test(NAME regression.flow_on_the_fly_ranks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/on_the_fly_ranks.sh
+          $<TARGET_FILE:cohflow>
+          ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_on_the_fly_tiny.prm
+          ${CMAKE_CURRENT_BINARY_DIR}/flow_on_the_fly_ranks ${NUMDIFF}
+          "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe")
+set_tests_properties(regression.flow_on_the_fly_ranks PROPERTIES
+  LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 300)
