@@ -345,6 +345,18 @@ namespace cohflow::apps
         law.record_requests(false);
         continuum::FlowSolver solver(parameters.problem(), law);
         const auto summary = solver.run({context.output.path(), true, true});
+        if (!summary.converged)
+          {
+            // Its state is not the flow's: the cells it would ask for
+            // are not the ones the flow needs.
+            Round round;
+            round.counts = summed(law.counts());
+            rounds.push_back(round);
+            return stop("the solve of round " + std::to_string(n) +
+                        " did not converge, so it cannot say which cells "
+                        "the flow needs: " +
+                        summary.diagnosis);
+          }
         record_converged_queries(law, summary);
         Round round;
         round.counts          = summed(law.counts());

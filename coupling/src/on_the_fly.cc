@@ -94,16 +94,35 @@ namespace cohflow::coupling
           not_ok[node] = to_string(run.status) +
                          (run.reason.empty() ? "" : ": " + run.reason);
       }
+    // The nodes without a cell hold the prior's value (unflagged: the
+    // stencil check, not the table, knows they are virtual), so that one
+    // continuous interpolation answers every query: a patchwork of prior
+    // and table would jump at the edge of the covered region, and a jump
+    // in tau(I) is a non-monotone flow curve the solver cannot converge on.
+    RheologyTable completed = table;
+    for (std::size_t i = 0; i < table.inertial_numbers().size(); ++i)
+      for (std::size_t j = 0; j < table.adhesion_indices().size(); ++j)
+        if (!replicas_run.count({i, j}))
+          {
+            CellTask node;
+            node.key             = {i, j, 0};
+            node.inertial_number = table.inertial_numbers()[i];
+            node.adhesion_index  = table.adhesion_indices()[j];
+            if (node.adhesion_index > 0 && !(grains.adhesion_force > 0))
+              continue; // never asked for without adhesion
+            completed.add_run(closed_form_cell(*this->prior, node, 0));
+          }
     try
       {
         tabulated = std::make_unique<TabulatedRheology>(grains,
-                                                        table,
+                                                        completed,
                                                         OutOfRangePolicy::clamp,
                                                         source);
       }
     catch (const TableError &)
       {
-        // No row with two usable points yet: the prior answers everything.
+        // No row with two usable points (a grid of one I): the prior
+        // answers everything.
       }
   }
 
@@ -112,7 +131,13 @@ namespace cohflow::coupling
   {
     const Bracket bi = bracket(table.inertial_numbers(), I, true, false);
     const Bracket be = bracket(table.adhesion_indices(), eta, false, true);
-    return {bi.nodes, be.nodes, bi.t, bi.outside || be.outside};
+    Stencil s{bi.nodes, be.nodes, bi.nodes, bi.t, bi.outside || be.outside};
+    const std::size_t n = table.inertial_numbers().size();
+    if (s.i.front() > 0)
+      s.i_support.insert(s.i_support.begin(), s.i.front() - 1);
+    if (s.i.back() + 1 < n)
+      s.i_support.push_back(s.i.back() + 1);
+    return s;
   }
 
   double
@@ -124,6 +149,9 @@ namespace cohflow::coupling
     double noise = here.standard_error / here.q_over_p;
     if (!std::isfinite(noise))
       noise = std::numeric_limits<double>::infinity();
+    // Interpolation in ln I: the cubic against the linear interpolant
+    // between the bracketing nodes. A clamped query (outside the grid) has
+    // no estimate: it is counted as outside instead.
     double interpolation = 0;
     if (s.i.size() == 2 && !s.outside)
       {
@@ -131,7 +159,30 @@ namespace cohflow::coupling
         const double a      = tabulated->sample(axis[s.i[0]], eta).q_over_p;
         const double b      = tabulated->sample(axis[s.i[1]], eta).q_over_p;
         const double linear = (1 - s.t) * a + s.t * b;
-        interpolation       = std::abs(here.q_over_p - linear) / here.q_over_p;
+        interpolation += std::abs(here.q_over_p - linear) / here.q_over_p;
+      }
+    // Interpolation in eta is linear between two rows: the quadratic
+    // through them and the next row against it.
+    const auto &rows = table.adhesion_indices();
+    if (s.eta.size() == 2 && rows.size() >= 3 && !s.outside)
+      {
+        const std::size_t j0        = s.eta[0] > 0 ? s.eta[0] - 1 : s.eta[0];
+        const double      e[3]      = {rows[j0], rows[j0 + 1], rows[j0 + 2]};
+        double            quadratic = 0, linear = 0;
+        for (int k = 0; k < 3; ++k)
+          {
+            const double v = tabulated->sample(I, e[k]).q_over_p;
+            double       w = 1;
+            for (int m = 0; m < 3; ++m)
+              if (m != k)
+                w *= (eta - e[m]) / (e[k] - e[m]);
+            quadratic += w * v;
+          }
+        const double lo = rows[s.eta[0]], hi = rows[s.eta[1]];
+        const double t = (eta - lo) / (hi - lo);
+        linear         = (1 - t) * tabulated->sample(I, lo).q_over_p +
+                 t * tabulated->sample(I, hi).q_over_p;
+        interpolation += std::abs(quadratic - linear) / here.q_over_p;
       }
     return noise + interpolation;
   }
@@ -141,7 +192,7 @@ namespace cohflow::coupling
                                      std::set<CellKey> &asked) const
   {
     bool requested = false;
-    for (const auto i : s.i)
+    for (const auto i : s.i_support)
       for (const auto j : s.eta)
         {
           const auto        it = replicas_run.find({i, j});
@@ -172,7 +223,7 @@ namespace cohflow::coupling
     ++tally.queries;
     tally.outside_grid += s.outside ? 1 : 0;
     bool missing = false, unusable = false;
-    for (const auto i : s.i)
+    for (const auto i : s.i_support)
       for (const auto j : s.eta)
         if (!replicas_run.count({i, j}))
           {
@@ -185,10 +236,15 @@ namespace cohflow::coupling
               unusable_nodes[{i, j, 0}] = bad->second;
             unusable = true;
           }
-    if (missing || !tabulated)
+    if (!tabulated)
       {
         ++tally.missing;
         return prior->at_inertial_number(I, p);
+      }
+    if (missing)
+      {
+        ++tally.missing;
+        return tabulated->at_inertial_number(I, p);
       }
     if (unusable)
       {

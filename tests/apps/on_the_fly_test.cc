@@ -74,12 +74,13 @@ namespace
 } // namespace
 
 // From an empty table the loop asks only for the cells around the flow's
-// I (the Bagnold plane's I is about 0.1 at every depth: 4 of the 9 I
-// nodes), and the final profile is the micro law's. Bound: a q/p error e
-// moves the plane's I by e mu / (I dmu/dI) = 4.9 e here (mu(I) with mu1 =
-// 0.34, mu2 = 0.85, I0 = 0.279 at tan 25); the answered error estimates
+// I (the Bagnold plane's I is about 0.1 at every depth: the nodes around
+// it and their outer neighbours, which the cubic's slopes read; none below
+// 0.02 of the 9 I nodes), and the final profile is the micro law's. Bound: a
+// q/p error e moves the plane's I by e mu / (I dmu/dI) = 4.9 e here (mu(I) with
+// mu1 = 0.34, mu2 = 0.85, I0 = 0.279 at tan 25); the answered error estimates
 // stay below the 2 % tolerance, so the profile must be within 10 %, and
-// is within 1 % (measured 0.7 %). Rerun on the persisted table: no cell.
+// is within 1 % (measured 0.2 %). Rerun on the persisted table: no cell.
 TEST(OnTheFly, ClosedFormMicroModelGivesItsLawsProfileWithFewCells)
 {
   const auto dir   = cohflow::testing::scratch_directory("otf");
@@ -100,7 +101,7 @@ TEST(OnTheFly, ClosedFormMicroModelGivesItsLawsProfileWithFewCells)
   EXPECT_GE(t.runs().size(), 2u);
   EXPECT_LT(t.runs().size(), t.n_cells());
   for (const auto &run : t.runs())
-    EXPECT_GE(run.target_inertial_number, 0.05)
+    EXPECT_GE(run.target_inertial_number, 0.02)
       << "a cell the flow does not need";
 
   // The micro model's law itself: mu1, mu2 raised by the default shift.

@@ -4,25 +4,27 @@
 // solver's queries from a (possibly empty) DEM table where the table is
 // good enough there, and records the cells it lacks (docs/on_the_fly.md).
 //
-// A query (I, p) has eta = fc/(p d). Its stencil is the grid's nodes that
-// bracket it: the two I nodes around it in ln I and the two eta nodes
-// around it (one node where it sits on one, as eta = 0 does without
+// A query (I, p) has eta = fc/(p d). Its stencil is the grid's nodes the
+// interpolation at it uses: in ln I the two nodes around it and their
+// outer neighbours (the monotone cubic's slopes read them), in eta the two
+// rows around it (one where it sits on a row, as eta = 0 does without
 // adhesion); outside the grid it is clamped to the grid's edge (counted).
-// The query is answered from the table (the "DEM table" law's
-// interpolation, rheology_tabulated.h) when every stencil node has an ok
-// cell and the error estimate is below the tolerance:
+// The interpolation runs over the table completed by the prior law (a
+// stated closed form) at the nodes without a cell, so that one continuous
+// law answers every query. A query is answered from the table proper when
+// every stencil node has an ok cell and the error estimate is below the
+// tolerance:
 //
-//   error = se(q/p)/(q/p) + |q/p - q/p_linear|/(q/p),
+//   error = [se(q/p) + |q/p - q/p_linear,I| + |q/p_quad,eta - q/p|]/(q/p),
 //
-// the DEM noise propagated through the interpolation weights plus the
-// difference between the monotone cubic and the linear interpolation in
-// ln I between the bracketing nodes (an estimate of the interpolation
-// error). Otherwise the query is answered from the prior law (a stated
-// closed form, for the solve that finds where the flow goes) and:
+// the DEM noise propagated through the interpolation weights, plus
+// estimates of the interpolation error in each direction: the monotone
+// cubic in ln I against the linear interpolant between the bracketing
+// nodes, and the linear interpolation in eta against the quadratic through
+// the two bracketing rows and the next one. Otherwise:
 // - a node without a cell yet joins the pending cells (replica 0);
 // - an estimate above the tolerance requests the next replica of the
-//   stencil's nodes while there are replicas left (answered from the table
-//   meanwhile), else it is "noisy";
+//   stencil's nodes while there are replicas left, else it is "noisy";
 // - a node whose cell failed, banded or did not converge makes the query
 //   "unresolved" (answered from the table over the remaining points).
 
@@ -124,7 +126,9 @@ namespace cohflow::coupling
   private:
     struct Stencil
     {
-      std::vector<std::size_t> i, eta;      ///< node indices (1 or 2 each)
+      std::vector<std::size_t> i, eta; ///< bracketing nodes (1 or 2 each)
+      /// Every I node the cubic reads: i and their outer neighbours.
+      std::vector<std::size_t> i_support;
       double                   t       = 0; ///< position in ln I in [0, 1]
       bool                     outside = false;
     };
