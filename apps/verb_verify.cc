@@ -21,6 +21,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "dem_flow_run.h"
@@ -345,12 +346,37 @@ namespace cohflow::apps
               worst = std::max(worst, std::abs(l.mu_law - l.mu));
             out << "; largest |mu_law - mu_DEM| " << worst;
           }
-        out << "\n";
+        out << "\n" << outside_table_text();
         if (!continuum_summary.converged)
           out << "warning: the continuum did not converge: "
               << continuum_summary.diagnosis << "\n";
         if (dem.status != "steady, averaged")
           out << "warning: the DEM flow is " << dem.status << "\n";
+        return out.str();
+      }
+
+      /// Where the DEM's local (I, eta) leave the law's table: the continuum
+      /// extrapolates there.
+      std::string
+      outside_table_text() const
+      {
+        if (n_uncovered == 0)
+          return "";
+        const double inf = std::numeric_limits<double>::infinity();
+        double z[2] = {inf, -inf}, I[2] = {inf, -inf}, eta[2] = {inf, -inf};
+        for (const auto &l : local)
+          if (!l.covered)
+            for (auto [range, v] :
+                 {std::pair{z, l.z}, std::pair{I, l.I}, std::pair{eta, l.eta}})
+              {
+                range[0] = std::min(range[0], v);
+                range[1] = std::max(range[1], v);
+              }
+        std::ostringstream out;
+        out << std::setprecision(4) << "outside the table (the continuum "
+            << "extrapolates): z in [" << z[0] << ", " << z[1] << "] d, I in ["
+            << I[0] << ", " << I[1] << "], eta in [" << eta[0] << ", " << eta[1]
+            << "]\n";
         return out.str();
       }
 
