@@ -58,7 +58,7 @@ namespace cohflow::dem
       return fields;
     }
 
-    constexpr const char *checkpoint_tag = "cohflow::dem::GravityFlowCell v1";
+    constexpr const char *checkpoint_tag = "cohflow::dem::GravityFlowCell v2";
   } // namespace
 
   void
@@ -122,8 +122,22 @@ namespace cohflow::dem
       particle_area_ += 0.25 * pi * d * d;
     const double loose_height =
       particle_area_ / (parameters_.initial_packing_fraction * width_);
-    const auto disks = random_sample(
-      diameters, width_, wall_radius, loose_height, psd.d_max, rng_);
+    // The chute's walls carry bumps (rough_chute_walls()): the sample
+    // starts above them.
+    const bool bumps  = is_chute() && parameters_.base_roughness > 0;
+    RoughWall  bottom = rough_wall(width_), upper = bottom;
+    if (bumps)
+      {
+        bottom_bump_ = add_bumps(bottom, +1, psd);
+        top_bump_    = add_bumps(upper, -1, psd);
+      }
+    const double clearance = bumps ? psd.d_max : 0.0;
+    const auto   disks     = random_sample(diameters,
+                                     width_,
+                                     wall_radius + clearance,
+                                     loose_height,
+                                     psd.d_max,
+                                     rng_);
 
     double top = 0;
     for (const auto &d : disks)
@@ -131,19 +145,19 @@ namespace cohflow::dem
         engine_.add_disk({d.x, d.y}, d.r, 1.0);
         top = std::max(top, d.y + d.r);
       }
-    const auto [offsets, radii] = rough_wall(width_);
-    const double mass           = parameters_.top_wall_mass * width_; // rho L d
-    const double inertia        = mass * width_ * width_ / 12;
-    base_ =
-      engine_.add_cluster({0.5 * width_, 0.0}, offsets, radii, mass, inertia);
+    const double mass    = parameters_.top_wall_mass * width_; // rho L d
+    const double inertia = mass * width_ * width_ / 12;
+    base_                = engine_.add_cluster(
+      {0.5 * width_, 0.0}, bottom.offsets, bottom.radii, mass, inertia);
     for (const Dof dof : {Dof::x, Dof::y, Dof::rotation})
       engine_.impose_velocity(base_, dof, 0.0);
     if (is_chute())
       {
         top_wall_ =
-          engine_.add_cluster({0.5 * width_, top + wall_radius + loose_margin},
-                              offsets,
-                              radii,
+          engine_.add_cluster({0.5 * width_,
+                               top + wall_radius + loose_margin + clearance},
+                              upper.offsets,
+                              upper.radii,
                               mass,
                               inertia);
         engine_.impose_velocity(top_wall_, Dof::x, 0.0);
@@ -151,6 +165,29 @@ namespace cohflow::dem
         engine_.set_external_force(
           top_wall_, {0.0, -parameters_.confining_stress * width_}, 0.0);
       }
+  }
+
+  /// Glues onto @p wall one bump per mean diameter along it: a disk of the
+  /// grains' size distribution at a random x, centred on the row's surface
+  /// on the side @p side (+1 up, -1 down), so that it stands out by its
+  /// radius. A row of equal disks lets a layer slip; the bumps make a
+  /// rough wall of the grains' own scale. Returns the bumps' mean radius.
+  double
+  GravityFlowCell::add_bumps(RoughWall              &wall,
+                             double                  side,
+                             const SizeDistribution &psd)
+  {
+    const int n   = std::max(1, int(std::lround(width_)));
+    double    sum = 0;
+    for (int k = 0; k < n; ++k)
+      {
+        const double r = 0.5 * psd.sample(rng_);
+        const double x = (k + uniform(rng_)) * width_ / n - 0.5 * width_;
+        wall.offsets.emplace_back(x, side * wall_radius);
+        wall.radii.push_back(r);
+        sum += r;
+      }
+    return sum / n;
   }
 
   /// Caps the falling speeds (the preparation device of the parameters)
@@ -276,7 +313,8 @@ namespace cohflow::dem
   double
   GravityFlowCell::base_surface() const
   {
-    const double roughness = is_chute() ? 0.0 : parameters_.base_roughness;
+    const double roughness =
+      is_chute() ? bottom_bump_ : parameters_.base_roughness;
     return engine_.position(base_).y() + wall_radius + roughness;
   }
 
@@ -301,7 +339,7 @@ namespace cohflow::dem
   GravityFlowCell::top_surface() const
   {
     if (is_chute())
-      return engine_.position(top_wall_).y() - wall_radius;
+      return engine_.position(top_wall_).y() - wall_radius - top_bump_;
     double     top = base_surface();
     const auto s   = engine_.snapshot();
     for (std::size_t b = 0; b < parameters_.n_particles; ++b)
@@ -343,6 +381,10 @@ namespace cohflow::dem
     s << "base: rough (" << 2 * wall_radius << "-diameter glued disks), fixed";
     effects.push_back(s.str());
     s.str("");
+    if (is_chute() && bottom_bump_ > 0)
+      s << "walls carry a bump of the grains' sizes per mean diameter "
+           "(mean radius "
+        << bottom_bump_ << ", " << top_bump_ << "); ";
     if (is_chute())
       s << "top wall: rough, y force-driven under sigma_c L = "
         << parameters_.confining_stress * width_ << ", mass "
@@ -366,7 +408,8 @@ namespace cohflow::dem
     std::ostringstream rng_text;
     rng_text << rng_;
     binary::write(out, rng_text.str());
-    for (const double v : {width_, particle_area_, settling_time_})
+    for (const double v :
+         {width_, particle_area_, settling_time_, bottom_bump_, top_bump_})
       binary::write(out, v);
     binary::write(out, base_);
     binary::write(out, top_wall_);
@@ -398,7 +441,8 @@ namespace cohflow::dem
     std::string rng_text;
     binary::read(in, rng_text);
     std::istringstream(rng_text) >> rng_;
-    for (double *v : {&width_, &particle_area_, &settling_time_})
+    for (double *v :
+         {&width_, &particle_area_, &settling_time_, &bottom_bump_, &top_bump_})
       binary::read(in, *v);
     binary::read(in, base_);
     binary::read(in, top_wall_);

@@ -114,6 +114,33 @@ TEST(GravityFlow, ChuteFlowsAlongGravityBetweenTheWalls)
   EXPECT_NEAR(cell.top_surface() - cell.base_surface(), gap, 0.1 * gap);
 }
 
+// The chute's walls carry bumps of the grains' sizes (one per mean
+// diameter), z = 0 at their mean top: the wall surface is above the flat
+// row's by the bumps' mean radius (between d_min/2 and d_max/2); without
+// roughness the walls are the flat rows.
+TEST(GravityFlow, ChuteWallsCarryBumpsOfTheGrainsSizes)
+{
+  auto p              = small_layer(GravityFlowGeometry::vertical_chute, 25);
+  p.confining_stress  = 5;
+  p.settling_max_time = 5; // the geometry only
+  GravityFlowCell rough(p);
+  rough.prepare();
+  p.base_roughness = 0;
+  GravityFlowCell flat(p);
+  flat.prepare();
+  const Snapshot s = rough.snapshot(), f = flat.snapshot();
+  std::size_t    rough_walls = 0, flat_walls = 0;
+  for (std::size_t k = 0; k < s.n_disks(); ++k)
+    rough_walls += s.is_wall[k];
+  for (std::size_t k = 0; k < f.n_disks(); ++k)
+    flat_walls += f.is_wall[k];
+  EXPECT_EQ(rough_walls, flat_walls + 2 * 12); // 12 bumps per wall
+  EXPECT_DOUBLE_EQ(flat.base_surface(), 0.5);
+  // d in [2/3, 4/3] for size ratio 2 at unit mean: radii in [1/3, 2/3].
+  EXPECT_GT(rough.base_surface() - 0.5, 1.0 / 3);
+  EXPECT_LT(rough.base_surface() - 0.5, 2.0 / 3);
+}
+
 TEST(GravityFlow, BondNumberSetsTheMeanPairsAdhesionForce)
 {
   auto p        = small_layer(GravityFlowGeometry::inclined_plane, 25);

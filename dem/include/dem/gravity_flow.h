@@ -37,6 +37,11 @@
 
 namespace cohflow::dem
 {
+  namespace building
+  {
+    struct RoughWall;
+  }
+
   enum class GravityFlowGeometry : unsigned int
   {
     inclined_plane = 0,
@@ -82,7 +87,8 @@ namespace cohflow::dem
     /// Plane: after settling, the grains centred less than this (in d)
     /// above the flat base's surface are frozen into the base (a random
     /// rough base of the flow's own grains, against which a layer does not
-    /// slip as on a row of equal disks); 0 keeps the flat rough base.
+    /// slip as on a row of equal disks). Chute: > 0 glues bumps of the
+    /// grains' sizes onto both walls. 0 keeps the flat rough walls.
     double base_roughness = 2;
 
     // --- numerics (times in t0, lengths in d): as the shear cell's
@@ -162,15 +168,16 @@ namespace cohflow::dem
     {
       return particle_area_ / width_;
     }
-    /// z = 0: the top of the flat base's disks, plus the base roughness
-    /// (the level below which grains were frozen) on a plane.
+    /// z = 0: the top of the flat base's disks plus the base roughness
+    /// (the level below which grains were frozen) on a plane; plus the
+    /// bumps' mean radius (their mean top) in a chute.
     double
     base_surface() const;
     /// Grains free to move (frozen ones are part of the base).
     std::size_t
     n_free_grains() const;
-    /// Chute: the top wall's surface (bottoms of its disks); plane: the
-    /// top of the highest grain.
+    /// Chute: the top wall's surface (its row's bottom minus the bumps'
+    /// mean radius); plane: the top of the highest grain.
     double
     top_surface() const;
     /// Mass-weighted mean x velocity of the grains.
@@ -245,6 +252,10 @@ namespace cohflow::dem
     settle(const std::function<void(const GravityFlowCell &)> &progress);
     bool
     settling_step_calm();
+    double
+    add_bumps(building::RoughWall    &wall,
+              double                  side,
+              const SizeDistribution &psd);
     void
     freeze_base_layer();
     void
@@ -257,8 +268,10 @@ namespace cohflow::dem
     double                width_         = 0;
     double                particle_area_ = 0;
     std::size_t           base_ = 0, top_wall_ = 0;
-    double                settling_time_ = 0;
-    SolverSummary         settling_summary_;
+    /// Chute: mean radius of the walls' bumps (0: flat walls).
+    double        bottom_bump_ = 0, top_bump_ = 0;
+    double        settling_time_ = 0;
+    SolverSummary settling_summary_;
     /// Per grain: frozen into the base.
     std::vector<std::uint8_t> frozen_;
   };
