@@ -2,6 +2,9 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <continuum/collective.h>
+
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -15,6 +18,7 @@ namespace cohflow::apps
   namespace
   {
     constexpr int exit_user_error = 2;
+    constexpr int exit_failure    = 1;
 
     bool
     is_root()
@@ -185,6 +189,25 @@ namespace cohflow::apps
         dealii::Utilities::MPI::broadcast(MPI_COMM_WORLD, p.message, 0);
       return p;
     }
+    /// An error on this rank alone: under mpirun the other ranks may wait
+    /// for it in a collective operation for ever, so it stops them all
+    /// (MPI_Abort, exit 1) after releasing the lock. Serial: exit 1.
+    [[noreturn]] void
+    stop_every_rank(const std::string &message, HeldLock &held)
+    {
+      const unsigned int n_ranks =
+        dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+      if (n_ranks == 1)
+        throw; // main() reports it
+      std::cerr << "cohflow: error on rank "
+                << dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD)
+                << " of " << n_ranks << ": " << message
+                << "; stopping every rank" << std::endl;
+      release_on_signal_exit({});
+      held.lock.reset();
+      MPI_Abort(MPI_COMM_WORLD, exit_failure);
+      std::_Exit(exit_failure); // MPI_Abort does not return
+    }
   } // namespace
 
   int
@@ -259,15 +282,38 @@ namespace cohflow::apps
     // Checked and created by rank 0 in prepare_output().
     const auto output =
       coupling::OutputDirectory::prepared(dir, policy(options));
-    if (is_root())
-      coupling::write_text_atomically(output.file("parameters.prm"), used);
+    try
+      {
+        continuum::all_ranks_or_none([&] {
+          if (is_root())
+            coupling::write_text_atomically(output.file("parameters.prm"),
+                                            used);
+        });
+      }
+    catch (const continuum::CollectiveError &e)
+      {
+        report(std::string("error: ") + e.what());
+        return exit_failure;
+      }
 
     const RunContext context{options.parameter_file,
                              output,
                              used,
                              options.quiet || !is_root()};
     stop_cleanly_on_signal(verb.stops_on_signal());
-    const int code = verb.run(context);
+    int code = exit_failure;
+    try
+      {
+        code = verb.run(context);
+      }
+    catch (const continuum::CollectiveError &e) // on every rank
+      {
+        report(std::string("error: ") + e.what());
+      }
+    catch (const std::exception &e)
+      {
+        stop_every_rank(e.what(), held);
+      }
     stop_cleanly_on_signal(false);
     return code;
   }

@@ -9,6 +9,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <continuum/collective.h>
 #include <coupling/figures.h>
 #include <coupling/fits.h>
 #include <coupling/output_directory.h>
@@ -133,14 +134,25 @@ namespace cohflow::apps
               std::cerr << "cohflow calibrate: " << problem << std::endl;
             return 2;
           }
-        const auto report        = run_cells();
+        // A failure on rank 0 (the table cannot be written) reaches every
+        // rank: all stop together (continuum/collective.h).
+        coupling::CampaignReport report;
+        continuum::all_ranks_or_none([&] { report = run_cells(); });
         const bool stopped_early = stop_requested();
+        int        code          = 0;
+        continuum::all_ranks_or_none([&] {
+          if (!is_root())
+            return;
+          if (report.environment_failures > 0)
+            code = stop_environment_failure(report);
+          else if (stopped_early && report.pending > 0)
+            code = stop_interrupted(report);
+          else
+            finish(report);
+        });
         if (!is_root())
           return stopped_early ? interrupted_exit_code() : 0;
-        if (stopped_early && report.pending > 0)
-          return stop_interrupted(report);
-        finish(report);
-        return 0;
+        return code;
       }
 
     private:
@@ -283,6 +295,26 @@ namespace cohflow::apps
                                     context.output.path())
                   << std::endl;
         return interrupted_exit_code();
+      }
+
+      /// A cell could not run for the environment's sake (a full disk): it
+      /// is not recorded, so that the resume, once the cause is fixed,
+      /// runs it.
+      int
+      stop_environment_failure(const coupling::CampaignReport &report)
+      {
+        std::cerr << "cohflow calibrate: " << report.environment_failures
+                  << (report.environment_failures == 1 ? " cell" : " cells")
+                  << " could not run: " << report.environment_reason
+                  << "; not recorded as failed (" << table.runs().size()
+                  << " of " << table.n_cells() << " cells in "
+                  << table_file().string()
+                  << "); fix the cause and continue with: "
+                  << resume_command("calibrate",
+                                    context.parameter_file,
+                                    context.output.path())
+                  << std::endl;
+        return 1;
       }
 
       coupling::CampaignReport

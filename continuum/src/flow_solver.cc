@@ -28,6 +28,7 @@
 #include <deal.II/numerics/error_estimator.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <continuum/collective.h>
 #include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
 #include <coupling/output_directory.h>
@@ -36,8 +37,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <functional>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -198,6 +200,17 @@ namespace cohflow::continuum
 
   namespace
   {
+    /// A file made by @p write into memory, then written atomically with
+    /// the system's reason on failure (a stream's failure says nothing).
+    void
+    write_checked(const std::filesystem::path               &file,
+                  const std::function<void(std::ostream &)> &write)
+    {
+      std::ostringstream out;
+      write(out);
+      coupling::write_text_atomically(file, out.str());
+    }
+
     class ReferenceVelocity : public Function<dim>
     {
     public:
@@ -902,30 +915,30 @@ namespace cohflow::continuum
       return "solution_" + Utilities::int_to_string(cycle, 2) + "." +
              Utilities::int_to_string(r, 4) + ".vtu";
     };
-    coupling::write_atomically(output.directory / piece(rank),
-                               [&](const std::filesystem::path &tmp) {
-                                 std::ofstream out(tmp);
-                                 data_out.write_vtu(out);
-                               });
-    if (rank != 0)
-      return;
-    std::vector<std::string> pieces;
-    for (unsigned int r = 0; r < n_ranks; ++r)
-      pieces.push_back(piece(r));
-    const std::string pvtu =
-      "solution_" + Utilities::int_to_string(cycle, 2) + ".pvtu";
-    coupling::write_atomically(output.directory / pvtu,
-                               [&](const std::filesystem::path &tmp) {
-                                 std::ofstream out(tmp);
-                                 data_out.write_pvtu_record(out, pieces);
-                               });
-    pvd_records.emplace_back(cycle, pvtu);
-    coupling::write_atomically(output.directory / "solution.pvd",
-                               [&](const std::filesystem::path &tmp) {
-                                 std::ofstream out(tmp);
-                                 DataOutBase::write_pvd_record(out,
-                                                               pvd_records);
-                               });
+    // Every rank writes its piece and rank 0 the records: a failed write
+    // on one rank must stop all, not leave the others in the next solve's
+    // collectives.
+    all_ranks_or_none(
+      [&] {
+        write_checked(output.directory / piece(rank),
+                      [&](std::ostream &out) { data_out.write_vtu(out); });
+        if (rank != 0)
+          return;
+        std::vector<std::string> pieces;
+        for (unsigned int r = 0; r < n_ranks; ++r)
+          pieces.push_back(piece(r));
+        const std::string pvtu =
+          "solution_" + Utilities::int_to_string(cycle, 2) + ".pvtu";
+        write_checked(output.directory / pvtu, [&](std::ostream &out) {
+          data_out.write_pvtu_record(out, pieces);
+        });
+        pvd_records.emplace_back(cycle, pvtu);
+        write_checked(output.directory / "solution.pvd",
+                      [&](std::ostream &out) {
+                        DataOutBase::write_pvd_record(out, pvd_records);
+                      });
+      },
+      comm);
   }
 
   void
@@ -1043,8 +1056,15 @@ namespace cohflow::continuum
       summary.diagnosis.pop_back();
     summary.coverage  = over_all_ranks(law.coverage(), comm);
     summary.wall_time = seconds_since(start);
-    if (Utilities::MPI::this_mpi_process(comm) == 0 && output.write_files)
-      write_profile_files(output.directory, summary, scene->profile_axis());
+    if (output.write_files)
+      all_ranks_or_none(
+        [&] {
+          if (Utilities::MPI::this_mpi_process(comm) == 0)
+            write_profile_files(output.directory,
+                                summary,
+                                scene->profile_axis());
+        },
+        comm);
     pcout << summary.to_text();
     return summary;
   }

@@ -1,4 +1,5 @@
 #include <coupling/campaign.h>
+#include <coupling/output_directory.h>
 #include <coupling/timing.h>
 #include <dem/binary_io.h>
 
@@ -16,6 +17,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 namespace cohflow::coupling
@@ -25,9 +27,13 @@ namespace cohflow::coupling
     /// Runs a cell; never throws. The campaign, not the runner, owns the
     /// key, targets and seed of the record; it adds this session's wall
     /// and CPU time to what the runner reports from earlier sessions.
-    /// Empty when the cell was interrupted (CellInterrupted): no record.
+    /// Empty when the cell was interrupted (CellInterrupted) or could not
+    /// be run for the environment's sake (WriteError: its message in
+    /// @p environment_failure): no record, the cell stays pending.
     std::optional<RunRecord>
-    run_safely(const CellRunner &runner, const CellTask &task)
+    run_safely(const CellRunner &runner,
+               const CellTask   &task,
+               std::string      &environment_failure)
     {
       const auto   start     = Clock::now();
       const double cpu_start = thread_cpu_seconds();
@@ -38,6 +44,11 @@ namespace cohflow::coupling
         }
       catch (const CellInterrupted &)
         {
+          return std::nullopt;
+        }
+      catch (const WriteError &e)
+        {
+          environment_failure = e.what();
           return std::nullopt;
         }
       catch (const std::exception &e)
@@ -129,6 +140,22 @@ namespace cohflow::coupling
         ++n_interrupted;
       }
 
+      /// A cell not run for the environment's sake: nothing to merge.
+      void
+      post_environment_failure(const std::string &reason)
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (n_environment++ == 0)
+          environment_reason = reason;
+      }
+
+      std::pair<std::size_t, std::string>
+      environment_failures()
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        return {n_environment, environment_reason};
+      }
+
       std::size_t
       interrupted()
       {
@@ -172,6 +199,8 @@ namespace cohflow::coupling
       std::deque<RunRecord>   records;
       unsigned int            workers_done  = 0;
       std::size_t             n_interrupted = 0;
+      std::size_t             n_environment = 0;
+      std::string             environment_reason;
     };
 
     // --- byte strings for MPI messages (same build on every rank)
@@ -277,7 +306,8 @@ namespace cohflow::coupling
       tag_result      = 101, ///< worker -> root: a record, or empty (first ask)
       tag_task        = 102, ///< root -> worker: a task
       tag_stop        = 103, ///< root -> worker: no more tasks
-      tag_interrupted = 104  ///< worker -> root: its cell stopped early
+      tag_interrupted = 104, ///< worker -> root: its cell stopped early
+      tag_environment = 105  ///< worker -> root: a WriteError's message
     };
 
     void
@@ -315,11 +345,16 @@ namespace cohflow::coupling
           const std::string bytes = receive(status, comm);
           if (status.MPI_TAG == tag_stop)
             return;
-          const auto record = run_safely(runner, decode_task(bytes));
+          std::string environment_failure;
+          const auto  record =
+            run_safely(runner, decode_task(bytes), environment_failure);
           if (!record)
             {
               // Asks no more: the root answers with tag_stop.
-              send("", 0, tag_interrupted, comm);
+              if (environment_failure.empty())
+                send("", 0, tag_interrupted, comm);
+              else
+                send(environment_failure, 0, tag_environment, comm);
               MPI_Probe(0, tag_stop, comm, &status);
               receive(status, comm);
               return;
@@ -402,13 +437,19 @@ namespace cohflow::coupling
       for (unsigned int k = 0; k < n_threads; ++k)
         workers.emplace_back([&] {
           while (const auto task = dispenser.take())
-            if (auto record = run_safely(runner, *task))
-              mailbox.post(std::move(*record));
-            else
-              {
-                mailbox.post_interrupted();
-                dispenser.stop();
-              }
+            {
+              std::string environment_failure;
+              if (auto record = run_safely(runner, *task, environment_failure))
+                mailbox.post(std::move(*record));
+              else
+                {
+                  if (environment_failure.empty())
+                    mailbox.post_interrupted();
+                  else
+                    mailbox.post_environment_failure(environment_failure);
+                  dispenser.stop();
+                }
+            }
           mailbox.worker_done();
         });
 
@@ -432,6 +473,11 @@ namespace cohflow::coupling
                       ++remote_interrupted;
                       dispenser.stop();
                     }
+                  else if (status.MPI_TAG == tag_environment)
+                    {
+                      mailbox.post_environment_failure(bytes);
+                      dispenser.stop();
+                    }
                   else if (!bytes.empty())
                     merge(decode_record(bytes));
                   if (const auto task = dispenser.take())
@@ -453,6 +499,9 @@ namespace cohflow::coupling
       for (const auto &r : mailbox.collect(std::chrono::milliseconds(0)))
         merge(r);
       gatherer.report.interrupted = mailbox.interrupted() + remote_interrupted;
+      std::tie(gatherer.report.environment_failures,
+               gatherer.report.environment_reason) =
+        mailbox.environment_failures();
       if (error)
         std::rethrow_exception(error);
     }

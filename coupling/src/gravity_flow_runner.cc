@@ -3,7 +3,9 @@
 #include <coupling/timing.h>
 #include <dem/binary_io.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -274,7 +276,8 @@ namespace cohflow::coupling
       dem::binary::write_tag(out, "end gravity flow run");
       out.flush();
       if (!out)
-        throw OutputError("cannot write the checkpoint " + tmp.string());
+        throw WriteError("cannot write the checkpoint " + tmp.string() + ": " +
+                         std::strerror(errno));
     });
   }
 

@@ -1,4 +1,5 @@
 #include <coupling/hdf5.h>
+#include <coupling/output_directory.h>
 
 #include <hdf5.h>
 
@@ -422,20 +423,31 @@ namespace cohflow::coupling::hdf5
     return value;
   }
 
+  // The file is built in memory (the core driver, no backing store) and
+  // written by close() with an ordinary checked write: HDF5 never writes
+  // to disk itself, so a full disk cannot leave it a file that it fails to
+  // flush on every close, which crashed the process at exit (in H5F's
+  // close callback at MPI_Finalize).
   File
   File::create(const std::filesystem::path &path)
   {
     silence_hdf5();
+    const Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (access.id() < 0 ||
+        H5Pset_fapl_core(access.id(), 1 << 20, /*backing_store=*/0) < 0)
+      throw Error("cannot set up HDF5 file '" + path.string() + "'");
     auto file = std::make_shared<const Handle>(
-      H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+      H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id()),
       H5Fclose);
     if (file->id() < 0)
       throw Error("cannot create HDF5 file '" + path.string() + "'");
     Handle root(H5Gopen2(file->id(), "/", H5P_DEFAULT), H5Gclose);
-    return File(file,
-                std::make_shared<const std::string>(path.string()),
-                std::move(root),
-                "/");
+    File   created(file,
+                 std::make_shared<const std::string>(path.string()),
+                 std::move(root),
+                 "/");
+    created.target = path;
+    return created;
   }
 
   File
@@ -483,8 +495,19 @@ namespace cohflow::coupling::hdf5
   void
   File::close()
   {
-    if (H5Fflush(file_handle->id(), H5F_SCOPE_LOCAL) < 0)
-      fail("cannot flush the file");
+    if (!target.empty())
+      {
+        if (H5Fflush(file_handle->id(), H5F_SCOPE_LOCAL) < 0)
+          fail("cannot flush the file");
+        const ssize_t size = H5Fget_file_image(file_handle->id(), nullptr, 0);
+        std::string   image(size > 0 ? std::size_t(size) : 0, '\0');
+        if (size <= 0 ||
+            H5Fget_file_image(file_handle->id(), image.data(), image.size()) !=
+              size)
+          fail("cannot take the file's image");
+        write_file(target, image); // OutputError: the environment's fault
+        target.clear();
+      }
     handle.reset();
     file_handle.reset();
   }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <climits>
@@ -19,6 +20,61 @@ namespace cohflow::coupling
 {
   namespace fs = std::filesystem;
 
+  namespace
+  {
+    /// The test hook COHFLOW_FAULT_WRITE=NAME[:N]: the writes of a file
+    /// named NAME fail as on a full disk (from the N-th write of it on in
+    /// this process, 1 by default), so that tests reach the error paths of
+    /// any writer, on whichever rank writes it.
+    void
+    inject_write_fault(const fs::path &target)
+    {
+      const char *hook = std::getenv("COHFLOW_FAULT_WRITE");
+      if (hook == nullptr)
+        return;
+      const std::string spec  = hook;
+      const auto        colon = spec.rfind(':');
+      if (target.filename() != spec.substr(0, colon))
+        return;
+      static std::atomic<long> writes{0};
+      const long               from = colon == std::string::npos ?
+                                        1 :
+                                        std::strtol(spec.c_str() + colon + 1, nullptr, 10);
+      if (++writes >= from)
+        throw WriteError("cannot write '" + target.string() +
+                         "': " + std::strerror(ENOSPC) +
+                         " (injected by COHFLOW_FAULT_WRITE)");
+    }
+  } // namespace
+
+  void
+  write_file(const fs::path &path, std::string_view bytes)
+  {
+    const auto failed = [&](const char *step) {
+      return WriteError("cannot " + std::string(step) + " '" + path.string() +
+                        "': " + std::strerror(errno));
+    };
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0)
+      throw failed("create");
+    for (std::size_t done = 0; done < bytes.size();)
+      {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR)
+          continue;
+        if (n <= 0)
+          {
+            const auto error = failed("write");
+            ::close(fd);
+            throw error;
+          }
+        done += std::size_t(n);
+      }
+    // A network file system may report a full disk only here.
+    if (::close(fd) != 0)
+      throw failed("write");
+  }
+
   void
   write_atomically(const fs::path                              &target,
                    const std::function<void(const fs::path &)> &write)
@@ -29,6 +85,7 @@ namespace cohflow::coupling
       ("." + target.filename().string() + ".tmp." + std::to_string(getpid()));
     try
       {
+        inject_write_fault(target);
         write(temporary);
       }
     catch (...)
@@ -41,9 +98,10 @@ namespace cohflow::coupling
     fs::rename(temporary, target, error);
     if (error)
       {
-        fs::remove(temporary, error);
-        throw OutputError("cannot move the finished file into place at '" +
-                          target.string() + "': " + error.message());
+        std::error_code ignored; // the rename's error is the one to report
+        fs::remove(temporary, ignored);
+        throw WriteError("cannot move the finished file into place at '" +
+                         target.string() + "': " + error.message());
       }
   }
 
@@ -51,11 +109,7 @@ namespace cohflow::coupling
   write_text_atomically(const fs::path &target, const std::string &content)
   {
     write_atomically(target, [&](const fs::path &temporary) {
-      std::ofstream out(temporary, std::ios::binary);
-      out << content;
-      out.flush();
-      if (!out)
-        throw OutputError("cannot write '" + target.string() + "'");
+      write_file(temporary, content);
     });
   }
 

@@ -4,7 +4,9 @@
 #include <dem/binary_io.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -188,7 +190,8 @@ namespace cohflow::coupling
       dem::binary::write(out, extra_bytes);
       out.flush();
       if (!out)
-        throw OutputError("cannot write the checkpoint " + tmp.string());
+        throw WriteError("cannot write the checkpoint " + tmp.string() + ": " +
+                         std::strerror(errno));
     });
   }
 

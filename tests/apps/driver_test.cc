@@ -5,6 +5,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/patterns.h>
 
+#include <continuum/collective.h>
 #include <dem/build_info.h>
 
 #include <driver.h>
@@ -126,8 +127,10 @@ namespace
           raise(signal_in_run);
           return stop_requested() ? interrupted_exit_code() : 0;
         }
-      if (throw_in_run)
-        throw std::runtime_error("probe failed");
+      if (throw_in_run) // on every rank, as all_ranks_or_none() throws
+        throw cohflow::continuum::CollectiveError("probe failed");
+      if (throw_alone_in_run)
+        throw std::runtime_error("probe failed alone");
       return exit_code;
     }
 
@@ -143,6 +146,7 @@ namespace
     bool   stoppable             = false;
     int    signal_in_run         = 0; ///< raised in run() when not 0
     bool   throw_in_run          = false;
+    bool   throw_alone_in_run    = false;
     int    exit_code             = 0;
   };
 
@@ -409,16 +413,27 @@ TEST_F(DriverTest, LockIsHeldWhileRunningAndReleasedOnEveryExit)
   EXPECT_EQ(drive_probe(write_prm(good), /*force=*/true), 3);
   EXPECT_FALSE(fs::exists(lock));
 
+  // An error on every rank: exit 1 with its message.
   verb.exit_code    = 0;
   verb.throw_in_run = true;
-  EXPECT_THROW(drive_probe(write_prm(good), /*force=*/true),
-               std::runtime_error);
-  ::testing::internal::GetCapturedStdout(); // drive_probe did not finish
-  ::testing::internal::GetCapturedStderr();
-  barrier();
+  EXPECT_EQ(drive_probe(write_prm(good), /*force=*/true), 1);
+  EXPECT_MESSAGE("cohflow: error: probe failed");
   EXPECT_FALSE(fs::exists(lock));
+  verb.throw_in_run = false;
 
-  verb.throw_in_run  = false;
+  // An error on one rank: serial, main() reports it; on several ranks it
+  // stops them all with MPI_Abort, which this test process cannot outlive.
+  if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1)
+    {
+      verb.throw_alone_in_run = true;
+      EXPECT_THROW(drive_probe(write_prm(good), /*force=*/true),
+                   std::runtime_error);
+      ::testing::internal::GetCapturedStdout(); // drive_probe did not finish
+      ::testing::internal::GetCapturedStderr();
+      EXPECT_FALSE(fs::exists(lock));
+      verb.throw_alone_in_run = false;
+    }
+
   verb.stoppable     = true;
   verb.signal_in_run = SIGTERM;
   EXPECT_EQ(drive_probe(write_prm(good), /*force=*/true), 128 + SIGTERM);

@@ -1,9 +1,12 @@
 #include <coupling/hdf5.h>
+#include <coupling/output_directory.h>
 
 #include <gtest/gtest.h>
 #include <scratch.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 
 namespace fs = std::filesystem;
@@ -129,4 +132,32 @@ TEST(Hdf5, RefusesCorruptTruncatedAndForeignFiles)
   EXPECT_THROW(hdf5::File::open(good).require_format("cohflow test", 0),
                hdf5::Error);
   fs::remove_all(good.parent_path());
+}
+
+// A full disk (/dev/full: every write fails with ENOSPC): close() reports
+// it with the system's reason, and the process still ends cleanly. HDF5
+// writing to the disk itself kept a file it could not flush open, and
+// crashed at exit in its close callback (a separate process per test under
+// ctest, so the crash fails this test).
+TEST(Hdf5, FullDiskIsReportedAndLeavesNoFileOpen)
+{
+  hdf5::File file = hdf5::File::create("/dev/full");
+  file.set_attribute("format", "cohflow test");
+  file.write("data", std::vector<double>(4096, 1.5));
+  try
+    {
+      file.close();
+      FAIL() << "no exception";
+    }
+  catch (const OutputError &e)
+    {
+      EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find(std::strerror(ENOSPC)),
+                std::string::npos)
+        << e.what();
+    }
+  // Nothing of the failed file is left open: a new file works.
+  const fs::path after = scratch("after_full_disk.h5");
+  write_tagged(after);
+  EXPECT_NO_THROW(hdf5::File::open(after).require_format("cohflow test", 1));
 }

@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <functional>
 
 namespace fs = std::filesystem;
 using namespace cohflow::coupling;
@@ -68,6 +72,49 @@ TEST(OutputDirectory, FailedWriteLeavesTargetUntouchedAndNoTemporary)
   for ([[maybe_unused]] const auto &e : fs::directory_iterator(dir))
     ++n_files;
   EXPECT_EQ(n_files, 1u); // no temporary left behind
+  fs::remove_all(dir);
+}
+
+// Write errors say why (the system's reason), and an injected fault
+// (COHFLOW_FAULT_WRITE, the tests' full disk) fails only the file it names.
+TEST(OutputDirectory, WriteErrorsGiveTheSystemsReason)
+{
+  const auto message = [](const std::function<void()> &write) {
+    try
+      {
+        write();
+      }
+    catch (const OutputError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string("no error");
+  };
+  EXPECT_NE(
+    message([] {
+      write_file("/dev/full", "data");
+    }).find("cannot write '/dev/full': " + std::string(std::strerror(ENOSPC))),
+    std::string::npos);
+
+  const fs::path        dir = fresh_dir("reasons");
+  const OutputDirectory out(dir, ExistingResults::refuse);
+  // A rename onto a non-empty directory fails: its reason, not "Success".
+  fs::create_directories(out.file("busy") / "inside");
+  const auto renamed =
+    message([&] { write_text_atomically(out.file("busy"), "x"); });
+  EXPECT_NE(renamed.find("cannot move the finished file into place"),
+            std::string::npos);
+  EXPECT_EQ(renamed.find("Success"), std::string::npos) << renamed;
+
+  setenv("COHFLOW_FAULT_WRITE", "b.txt", 1);
+  EXPECT_EQ(message([&] { write_text_atomically(out.file("a.txt"), "a"); }),
+            "no error");
+  EXPECT_NE(message([&] {
+              write_text_atomically(out.file("b.txt"), "b");
+            }).find(std::strerror(ENOSPC)),
+            std::string::npos);
+  unsetenv("COHFLOW_FAULT_WRITE");
+  EXPECT_FALSE(fs::exists(out.file("b.txt")));
   fs::remove_all(dir);
 }
 

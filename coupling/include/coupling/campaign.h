@@ -93,7 +93,12 @@ namespace cohflow::coupling
     std::size_t failed      = 0; ///< of those run: status failed
     std::size_t pending     = 0; ///< still not run (max_cells reached, stopped)
     std::size_t interrupted = 0; ///< of those handed out: CellInterrupted
-    double      seconds     = 0;
+    /// Of those handed out: not run for the environment's sake (WriteError,
+    /// e.g. a full disk): not recorded, so that --resume retries them; the
+    /// campaign hands out no more cells after the first.
+    std::size_t environment_failures = 0;
+    std::string environment_reason; ///< the first one's message
+    double      seconds = 0;
   };
 
   /// Runs the pending cells of @p table. Serial or threaded when MPI is not

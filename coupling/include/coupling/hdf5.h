@@ -150,7 +150,8 @@ namespace cohflow::coupling::hdf5
   class File : public Group
   {
   public:
-    /// Creates (truncates) @p path for writing.
+    /// A new file, built in memory and written to @p path (replacing
+    /// what is there) by close(); without close() nothing is written.
     static File
     create(const std::filesystem::path &path);
 
@@ -165,12 +166,15 @@ namespace cohflow::coupling::hdf5
     void
     require_format(const std::string &format, long long max_version) const;
 
-    /// Flushes and closes the file now (also done by the destructor, which
-    /// cannot report errors).
+    /// Closes the file; a created one is written to its path first, and
+    /// a failed write (a full disk) throws OutputError with the system's
+    /// reason.
     void
     close();
 
   private:
     using Group::Group;
+
+    std::filesystem::path target; ///< where close() writes a created file
   };
 } // namespace cohflow::coupling::hdf5

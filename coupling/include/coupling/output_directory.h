@@ -10,6 +10,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace cohflow::coupling
 {
@@ -20,6 +21,14 @@ namespace cohflow::coupling
     using std::runtime_error::runtime_error;
   };
 
+  /// A write that failed for the environment's sake (a full disk, an I/O
+  /// error), not the run's: worth retrying once the cause is fixed.
+  class WriteError : public OutputError
+  {
+  public:
+    using OutputError::OutputError;
+  };
+
   /// How to treat a directory that already holds results.
   enum class ExistingResults
   {
@@ -27,6 +36,11 @@ namespace cohflow::coupling
     overwrite, ///< --force
     resume     ///< --resume: keep what is there and continue from it
   };
+
+  /// Writes @p bytes to @p path; throws OutputError with the system's
+  /// reason (a full disk, ...).
+  void
+  write_file(const std::filesystem::path &path, std::string_view bytes);
 
   /// Calls @p write with a temporary path next to @p target, then renames the
   /// temporary file onto @p target (atomic on POSIX file systems). If @p write
