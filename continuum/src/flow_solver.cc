@@ -1085,11 +1085,24 @@ namespace cohflow::continuum
         process_solution();
         return finish_run(start);
       }
-    solve_with_grid_sequencing();
-    for (unsigned int cycle = 1;
-         cycle <= problem.discretization.adaptive_cycles;
-         ++cycle)
-      solve_adaptive_cycle(cycle);
+    try
+      {
+        solve_with_grid_sequencing();
+        for (unsigned int cycle = 1;
+             cycle <= problem.discretization.adaptive_cycles;
+             ++cycle)
+          solve_adaptive_cycle(cycle);
+      }
+    catch (const NonFiniteResidual &e)
+      {
+        // No further mesh or cycle: the run reports where the NaN appeared
+        // and the last finite state, not a diagnosis of that state's flow.
+        summary.converged = false;
+        summary.diagnosis += e.what();
+        summary.ic_clamped_points = counts.clamped;
+        process_solution();
+        return finish_run(start);
+      }
     summary.ic_clamped_points = counts.clamped;
     nonlinear->measure_one_linear_solve();
     diagnose_result();

@@ -179,10 +179,23 @@ namespace cohflow::continuum
     // One pass: the residual and the first step's matrix (a plain Newton
     // tangent: the direction iterate starts from the state).
     AssemblyRequest first;
-    first.mode              = mode_of(0);
-    first.with_matrix       = true;
-    first.restart_direction = true;
-    double r                = assemble(solution, first);
+    first.mode                    = mode_of(0);
+    first.with_matrix             = true;
+    first.restart_direction       = true;
+    double     r                  = assemble(solution, first);
+    const auto stop_if_not_finite = [&](double             residual,
+                                        const std::string &where) {
+      if (!std::isfinite(residual))
+        throw NonFiniteResidual(
+          "stopped: the residual |R|/|F| is " +
+          std::string(std::isnan(residual) ? "NaN" : "infinite") + " " + where +
+          " at regularization epsilon = " + format_number(epsilon) +
+          " (Nonlinear solver/Regularization = " +
+          format_number(settings.regularization) + ", " +
+          std::to_string(solution.size()) +
+          " DoFs): the viscosity or the law is not finite there. ");
+    };
+    stop_if_not_finite(r, "at the start of the nonlinear solve");
     // A start worse than u = 0 (||R|| > ||F||) gets one Picard step first
     // (its matrix is assembled again below). Grid sequencing hands over such
     // starts where the coarse mesh cannot place a plug edge or a corner
@@ -232,12 +245,9 @@ namespace cohflow::continuum
         const auto r_trial = take_step(mode, mode_of(k + 1), forcing, r, step);
         if (!r_trial)
           break;
-        if (!std::isfinite(*r_trial))
-          {
-            log.summary.diagnosis += "the nonlinear iteration produced a "
-                                     "non-finite residual and was stopped. ";
-            return false;
-          }
+        stop_if_not_finite(*r_trial,
+                           "after " + step.kind + " step " +
+                             std::to_string(k + 1));
         solution      = evaluation_point;
         r_previous    = r;
         r             = *r_trial;

@@ -22,6 +22,8 @@
 
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 namespace cohflow::continuum
 {
@@ -119,6 +121,14 @@ namespace cohflow::continuum
     FlowSummary                &summary;
     dealii::ConditionalOStream &pcout;
     dealii::TimerOutput        &timer;
+  };
+
+  /// The residual became NaN or infinite: the solve stops at once (every
+  /// rank: the norm is global); the message says where.
+  class NonFiniteResidual : public std::runtime_error
+  {
+  public:
+    using std::runtime_error::runtime_error;
   };
 
   class NonlinearSolver

@@ -4,6 +4,7 @@
 // them, wall and CPU time. Plain C++.
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <iomanip>
 #include <sstream>
@@ -16,6 +17,8 @@ namespace cohflow::continuum
   inline std::string
   format_number(const double x)
   {
+    if (std::isnan(x)) // not the platform's "-nan"
+      return "NaN";
     std::ostringstream o;
     o << std::setprecision(3) << x;
     return o.str();

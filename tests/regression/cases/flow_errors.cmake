@@ -19,3 +19,8 @@ cohflow_regression(flow_fit_without_cohesion VERB flow FROM_SOURCE_DIR
 cohflow_regression(flow_mu_i_with_adhesion VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_mu_i_with_adhesion.prm
   EXPECT_ERROR "flow_mu_i_with_adhesion.prm:5: parameter 'Rheology/Model': Model = mu\\(I\\) does not use the grains' adhesion force, but Grains/Adhesion force = 1 N/m is set: use a cohesive model .* or set Grains/Adhesion force = 0")
+# A NaN residual stops the solve at once, naming where it appeared (the
+# stage, epsilon, the DoFs); no "no flow" diagnosis of the stopped state.
+cohflow_regression(flow_nan_residual VERB flow
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_nan.prm
+  EXPECT_FAILURE "cohflow flow: not converged: .*stopped: the residual \\|R\\|/\\|F\\| is NaN at the start of the nonlinear solve at regularization epsilon = 1e-300 \\(Nonlinear solver/Regularization = 1e-300, [0-9]+ DoFs\\)[^\n]*\n$")
