@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -566,18 +567,55 @@ namespace cohflow::coupling
           return p.value;
       throw TableError("the '" + fit + "' fit has no parameter '" + name + "'");
     }
+
+    /// A fitted coefficient outside the range the parameter file allows
+    /// for it (Rheology/<name>) is refused, naming the fit: a fit marked ok
+    /// can still hold NaN or an unphysical value (a hand-edited table, an
+    /// older fit), which the flow would otherwise blame on the scene.
+    void
+    require_in_range(const std::string &fit,
+                     const std::string &name,
+                     double             value,
+                     double             lo,
+                     double             hi,
+                     bool               lo_open = false)
+    {
+      if (std::isfinite(value) && (lo_open ? value > lo : value >= lo) &&
+          value <= hi)
+        return;
+      std::ostringstream out;
+      out << "the '" << fit << "' fit of the table has " << name << " = "
+          << value << ", outside " << (lo_open ? "(" : "[") << lo << ", " << hi
+          << (std::isfinite(hi) ? "]" : ")") << " (the range of Rheology/"
+          << name << ")";
+      throw TableError(out.str());
+    }
   } // namespace
 
   RheologyCoefficients
   fitted_coefficients(const RheologyTable &t)
   {
     RheologyCoefficients c;
-    c.mu1   = parameter(t, "mu_of_I", "mu1");
-    c.mu2   = parameter(t, "mu_of_I", "mu2");
-    c.I0    = parameter(t, "mu_of_I", "I0");
-    c.k0    = parameter(t, "cohesion", "k0");
-    c.beta  = parameter(t, "cohesion", "beta");
-    c.alpha = parameter(t, "cohesion", "alpha");
+    c.mu1                = parameter(t, "mu_of_I", "mu1");
+    c.mu2                = parameter(t, "mu_of_I", "mu2");
+    c.I0                 = parameter(t, "mu_of_I", "I0");
+    c.k0                 = parameter(t, "cohesion", "k0");
+    c.beta               = parameter(t, "cohesion", "beta");
+    c.alpha              = parameter(t, "cohesion", "alpha");
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    require_in_range("mu_of_I", "mu1", c.mu1, 0, 1);
+    require_in_range("mu_of_I", "mu2", c.mu2, 0, 1);
+    require_in_range("mu_of_I", "I0", c.I0, 0, inf, true);
+    require_in_range("cohesion", "k0", c.k0, 0, inf);
+    require_in_range("cohesion", "beta", c.beta, 0, inf);
+    require_in_range("cohesion", "alpha", c.alpha, 0, inf);
+    if (!(c.mu2 > c.mu1))
+      {
+        std::ostringstream out;
+        out << "the 'mu_of_I' fit of the table has mu2 = " << c.mu2
+            << " <= mu1 = " << c.mu1 << " (mu2 must exceed mu1)";
+        throw TableError(out.str());
+      }
     return c;
   }
 } // namespace cohflow::coupling

@@ -357,6 +357,43 @@ TEST(Fits, FittedCoefficientsForTheContinuumLaw)
                1,
                10}});
   const RheologyCoefficients c = fitted_coefficients(t);
+
+  // A fit marked ok with a coefficient outside the parameter file's range
+  // is refused, naming the fit and the coefficient.
+  const auto refusal = [&](const std::string &name, double value) {
+    RheologyTable bad  = t;
+    auto          fits = t.fits();
+    for (auto &f : fits)
+      for (auto &p : f.parameters)
+        if (p.name == name)
+          p.value = value;
+    bad.set_fits(fits);
+    try
+      {
+        fitted_coefficients(bad);
+      }
+    catch (const TableError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal("mu1", std::nan("")),
+            "the 'mu_of_I' fit of the table has mu1 = nan, outside [0, 1] "
+            "(the range of Rheology/mu1)");
+  EXPECT_EQ(refusal("mu2", 5),
+            "the 'mu_of_I' fit of the table has mu2 = 5, outside [0, 1] "
+            "(the range of Rheology/mu2)");
+  EXPECT_EQ(refusal("I0", 0),
+            "the 'mu_of_I' fit of the table has I0 = 0, outside (0, inf) "
+            "(the range of Rheology/I0)");
+  EXPECT_EQ(refusal("beta", -1),
+            "the 'cohesion' fit of the table has beta = -1, outside [0, inf) "
+            "(the range of Rheology/beta)");
+  EXPECT_EQ(refusal("mu2", 0.2),
+            "the 'mu_of_I' fit of the table has mu2 = 0.2 <= mu1 = 0.3 (mu2 "
+            "must exceed mu1)");
+
   EXPECT_EQ(c.mu1, 0.3);
   EXPECT_EQ(c.I0, 0.2);
   EXPECT_EQ(c.beta, 5.0);
