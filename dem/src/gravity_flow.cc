@@ -58,7 +58,10 @@ namespace cohflow::dem
       return fields;
     }
 
+    // v2 adds the chute walls' bumps; v1 (flat chute walls) is still read.
     constexpr const char *checkpoint_tag = "cohflow::dem::GravityFlowCell v2";
+    constexpr const char *checkpoint_tag_v1 =
+      "cohflow::dem::GravityFlowCell v1";
   } // namespace
 
   void
@@ -424,7 +427,8 @@ namespace cohflow::dem
   void
   GravityFlowCell::load_state(std::istream &in)
   {
-    binary::expect_tag(in, checkpoint_tag);
+    const bool v1 =
+      binary::expect_tag_among(in, {checkpoint_tag, checkpoint_tag_v1}) == 1;
     const Fields saved = read_fields(in), now = physics_fields(parameters_);
     for (const auto &[name, value] : now)
       {
@@ -441,9 +445,11 @@ namespace cohflow::dem
     std::string rng_text;
     binary::read(in, rng_text);
     std::istringstream(rng_text) >> rng_;
-    for (double *v :
-         {&width_, &particle_area_, &settling_time_, &bottom_bump_, &top_bump_})
+    for (double *v : {&width_, &particle_area_, &settling_time_})
       binary::read(in, *v);
+    if (!v1)
+      for (double *v : {&bottom_bump_, &top_bump_})
+        binary::read(in, *v);
     binary::read(in, base_);
     binary::read(in, top_wall_);
     binary::read_struct(in, settling_summary_);
