@@ -12,8 +12,15 @@ fail() { echo "calibrate_kill_mid_cell: $*"; exit 1; }
 rm -rf "$out"
 "$cohflow" calibrate "$prm" --output "$out" --quiet --jobs 1 &
 pid=$!
+# A cell can finish (and remove its checkpoint) between the poll and the
+# kill: pause the campaign when a checkpoint is seen, and kill it only if
+# the checkpoint is still there (else let it go on and poll again).
 for _ in $(seq 1 6000); do # at most 300 s
-  compgen -G "$out/cells/*.checkpoint" >/dev/null && break
+  if compgen -G "$out/cells/*.checkpoint" >/dev/null; then
+    kill -STOP $pid 2>/dev/null
+    compgen -G "$out/cells/*.checkpoint" >/dev/null && break
+    kill -CONT $pid 2>/dev/null
+  fi
   if ! kill -0 $pid 2>/dev/null; then
     wait $pid
     fail "the campaign ended (exit status $?) before any checkpoint"
