@@ -287,6 +287,19 @@ namespace cohflow::coupling
       if (v.size() != 3)
         throw hdf5::Error(g.where() + "/" + name +
                           ": expected mean, std, standard error");
+      // A spread is >= 0, or NaN where it was not measured: a negative or
+      // infinite one is damage, and would be squared (or averaged) into a
+      // plausible-looking number downstream.
+      for (const auto &[k, what] :
+           {std::pair{1, "std"}, std::pair{2, "standard error"}})
+        if (!std::isnan(v[k]) && !(std::isfinite(v[k]) && v[k] >= 0))
+          {
+            std::ostringstream out;
+            out << g.where() << "/" << name << ": " << what << " " << v[k]
+                << " is not a spread (>= 0 and finite, or NaN when not "
+                   "measured)";
+            throw hdf5::Error(out.str());
+          }
       return {v[0], v[1], v[2]};
     }
 

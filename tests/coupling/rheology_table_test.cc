@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -147,6 +148,41 @@ TEST(RheologyTable, WriteReadRoundTrip)
   EXPECT_EQ(points.open_group("q_over_p").shape("mean"),
             (std::vector<std::size_t>{2, 2}));
   EXPECT_DOUBLE_EQ(points.open_group("q_over_p").read_doubles("mean")[0], 0.35);
+}
+
+// A standard error (or std) that is negative or infinite is damage: the
+// table is refused naming the cell and the quantity, instead of the error
+// being squared into a plausible number or summed into an infinite one.
+TEST(RheologyTable, RefusesNegativeOrInfiniteSpreads)
+{
+  for (const double bad : {-0.004, std::numeric_limits<double>::infinity()})
+    {
+      RheologyTable t = sample_table();
+      RheologyTable damaged(t.inertial_numbers(), t.adhesion_indices(), 2);
+      damaged.provenance = t.provenance;
+      for (auto r : t.runs())
+        {
+          if (r.key.i_index == 1 && r.key.eta_index == 0 && r.key.replica == 1)
+            r.values["q_over_p"].standard_error = bad;
+          damaged.add_run(r);
+        }
+      const fs::path path = scratch("bad_spread.h5");
+      write_table(path, damaged);
+      try
+        {
+          read_table(path);
+          FAIL() << "a standard error of " << bad << " was read";
+        }
+      catch (const TableError &e)
+        {
+          const std::string what = e.what();
+          EXPECT_NE(what.find("cell_i001_eta000_r001/q_over_p"),
+                    std::string::npos)
+            << what;
+          EXPECT_NE(what.find("standard error"), std::string::npos) << what;
+          EXPECT_NE(what.find("bad_spread.h5"), std::string::npos) << what;
+        }
+    }
 }
 
 TEST(RheologyTable, RefusesMissingForeignCorruptAndTruncatedFiles)
