@@ -31,6 +31,7 @@ namespace cohflow::apps
     : parameters(parameters)
     , directory(directory)
     , quiet(quiet)
+    , resume(resume)
     , run(parameters.cell,
           parameters.run,
           {directory / checkpoint_name,
@@ -62,7 +63,9 @@ namespace cohflow::apps
   DemFlowRun::start()
   {
     const auto &p = parameters.cell;
-    if (!quiet)
+    const bool  has_checkpoint =
+      resume && std::filesystem::exists(directory / checkpoint_name);
+    if (!quiet && !has_checkpoint)
       std::cout << "dem-flow: " << dem::name_of(p.geometry)
                 << ", Np = " << p.n_particles << ", width " << p.width
                 << ", Bo = " << p.bond_number
@@ -111,11 +114,16 @@ namespace cohflow::apps
     const double t    = run.cell().flow_time();
     const double end  = run.expected_end_time();
     const double done = t - run.session_start_time();
-    const double eta  = done > 0 ? run.wall_seconds() / done * (end - t) : 0;
-    const bool   tty  = isatty(STDOUT_FILENO);
+    const double eta =
+      done > 0 ? run.session_wall_seconds() / done * (end - t) : 0;
+    const bool tty = isatty(STDOUT_FILENO);
     std::cout << (tty ? "\r" : "") << "dem-flow: t " << std::fixed
               << std::setprecision(1) << t << "/" << end << " t0 ("
-              << status_name(run.status()) << "), ETA " << duration(eta);
+              << status_name(run.status()) << "), ETA "
+              << (run.status() == coupling::GravityFlowStatus::flowing ?
+                    "at most " :
+                    "")
+              << duration(eta);
     if (!run.series().empty())
       std::cout << ", mean u " << std::setprecision(3)
                 << run.series().back().mean_velocity << ", sweeps/step "

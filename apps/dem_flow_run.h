@@ -52,6 +52,7 @@ namespace cohflow::apps
     const DemFlowParameters       &parameters;
     std::filesystem::path          directory;
     bool                           quiet;
+    bool                           resume;
     coupling::GravityFlowRunner    run;
     coupling::GravityFlowSummary   summary_;
     coupling::CoarseGrainedProfile profile_;

@@ -235,6 +235,12 @@ namespace cohflow::coupling
   }
 
   double
+  GravityFlowRunner::session_wall_seconds() const
+  {
+    return seconds_since(session_start_);
+  }
+
+  double
   GravityFlowRunner::cpu_seconds() const
   {
     return earlier_cpu_ + thread_cpu_seconds() - session_cpu_start_;

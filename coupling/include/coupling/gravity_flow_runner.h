@@ -147,6 +147,9 @@ namespace cohflow::coupling
     wall_seconds() const;
     double
     cpu_seconds() const;
+    /// Wall seconds of this session only (for an ETA).
+    double
+    session_wall_seconds() const;
     /// Flow time at the start of this session.
     double
     session_start_time() const
