@@ -237,6 +237,14 @@ namespace cohflow::apps
         report("--resume and --force exclude each other");
         return exit_user_error;
       }
+    if (verb.serial() &&
+        dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+      {
+        report(verb.name() +
+               " runs on one process (its DEM run is serial): run it "
+               "without mpirun");
+        return exit_user_error;
+      }
 
     try
       {

@@ -56,6 +56,15 @@ namespace cohflow::apps
       return false;
     }
 
+    /// Whether the verb runs on one process only (a serial DEM run): under
+    /// mpirun with more ranks it is refused before any work, instead of
+    /// every rank running the whole job into the same files.
+    virtual bool
+    serial() const
+    {
+      return false;
+    }
+
     /// Whether run() stops cleanly on SIGINT/SIGTERM: it polls
     /// stop_requested() (interrupt.h), keeps a checkpoint, says how to
     /// resume and returns interrupted_exit_code(). Otherwise a signal ends

@@ -448,6 +448,12 @@ namespace cohflow::apps
         return true;
       }
 
+      bool
+      serial() const override
+      {
+        return true;
+      }
+
       void
       declare_parameters(dealii::ParameterHandler &prm) const override
       {

@@ -533,6 +533,12 @@ namespace cohflow::apps
         return true;
       }
 
+      bool
+      serial() const override
+      {
+        return true;
+      }
+
       void
       declare_parameters(dealii::ParameterHandler &prm) const override
       {
@@ -548,13 +554,6 @@ namespace cohflow::apps
       int
       run(const RunContext &context) override
       {
-        if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
-          {
-            std::cerr << "cohflow verify: runs on one process (its DEM flow "
-                         "is serial); run it without mpirun"
-                      << std::endl;
-            return 2;
-          }
         try
           {
             Verification verification(parameters, context);

@@ -45,3 +45,10 @@ add_test(NAME regression.shear_signal
           "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe")
 set_tests_properties(regression.shear_signal PROPERTIES
   LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 600)
+
+# The serial verbs (shear, dem-flow, verify) are refused under mpirun with
+# more ranks, before any work: every rank would run the whole job into the
+# same files.
+cohflow_regression(shear_two_ranks VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm RANKS 2 LABELS mpi
+  EXPECT_ERROR "shear runs on one process")
