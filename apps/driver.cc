@@ -4,6 +4,8 @@
 
 #include <continuum/collective.h>
 
+#include <fnmatch.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -126,6 +128,31 @@ namespace cohflow::apps
              " --output " + dir.string();
     }
 
+    /// --force: the verb's files of the old run go before the new run
+    /// writes any (a new run beside old snapshots, or a failed one beside
+    /// an old summary, would contradict itself); other files stay.
+    void
+    remove_owned_files(const Verb &verb, const std::filesystem::path &dir)
+    {
+      auto patterns = verb.owned_files();
+      patterns.push_back("parameters.prm");
+      for (const auto &entry : std::filesystem::directory_iterator(dir))
+        {
+          const std::string name = entry.path().filename().string();
+          for (const auto &pattern : patterns)
+            {
+              const bool folder = !pattern.empty() && pattern.back() == '/';
+              const std::string glob =
+                folder ? pattern.substr(0, pattern.size() - 1) : pattern;
+              if (folder != entry.is_directory() ||
+                  fnmatch(glob.c_str(), name.c_str(), 0) != 0)
+                continue;
+              std::filesystem::remove_all(entry.path());
+              break;
+            }
+        }
+    }
+
     Preparation
     prepare_on_root(const Verb                  &verb,
                     const std::filesystem::path &dir,
@@ -143,6 +170,8 @@ namespace cohflow::apps
       if (!held.lock->note().empty())
         report("note: " + held.lock->note());
       const coupling::OutputDirectory output(dir, policy(options));
+      if (options.force)
+        remove_owned_files(verb, dir);
       if (!options.resume)
         return {};
       const auto used = output.file("parameters.prm");

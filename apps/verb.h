@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace CLI
 {
@@ -54,6 +55,17 @@ namespace cohflow::apps
     has_finished(const coupling::OutputDirectory & /*output*/) const
     {
       return false;
+    }
+
+    /// The files and folders this verb writes into its output directory,
+    /// as fnmatch patterns ("summary.json", "particles_*.vtu", "cells/"
+    /// for a folder); `--force` removes them (and parameters.prm) before
+    /// the run, so that no file of the old run stays beside the new ones,
+    /// and leaves everything else in the directory alone.
+    virtual std::vector<std::string>
+    owned_files() const
+    {
+      return {};
     }
 
     /// Whether the verb runs on one process only (a serial DEM run): under

@@ -405,6 +405,18 @@ namespace cohflow::apps
         return "calibrate";
       }
 
+      std::vector<std::string>
+      owned_files() const override
+      {
+        return {"table.h5",
+                "table.csv",
+                "fits.txt",
+                "figures.dat",
+                "fig*.gp",
+                "fig*.png",
+                "cells/"};
+      }
+
       std::string
       summary() const override
       {

@@ -22,6 +22,22 @@ namespace cohflow::apps
         return "dem-flow";
       }
 
+      std::vector<std::string>
+      owned_files() const override
+      {
+        return {"summary.json",
+                "profile.csv",
+                "series.csv",
+                "run.log",
+                "checkpoint.bin",
+                "particles.pvd",
+                "contacts.pvd",
+                "particles_*.vtu",
+                "contacts_*.vtp",
+                "force_network.*",
+                "velocity_profile.*"};
+      }
+
       std::string
       summary() const override
       {

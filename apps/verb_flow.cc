@@ -24,6 +24,19 @@ namespace cohflow::apps
         return "flow";
       }
 
+      std::vector<std::string>
+      owned_files() const override
+      {
+        return {"summary.json",
+                "summary.txt",
+                "coverage.json",
+                "profile.*",
+                "solution.pvd",
+                "solution_*",
+                "on_the_fly.json",
+                "cells/"};
+      }
+
       std::string
       summary() const override
       {

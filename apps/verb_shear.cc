@@ -421,6 +421,21 @@ namespace cohflow::apps
         return "shear";
       }
 
+      std::vector<std::string>
+      owned_files() const override
+      {
+        return {"summary.json",
+                "shear.h5",
+                "run.log",
+                "checkpoint.bin",
+                "particles.pvd",
+                "contacts.pvd",
+                "particles_*.vtu",
+                "contacts_*.vtp",
+                "force_network.*",
+                "velocity_profile.*"};
+      }
+
       std::string
       summary() const override
       {

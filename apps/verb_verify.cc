@@ -508,6 +508,19 @@ namespace cohflow::apps
         return "verify";
       }
 
+      std::vector<std::string>
+      owned_files() const override
+      {
+        return {"verify.json",
+                "verify.txt",
+                "comparison.csv",
+                "overlay.*",
+                "local_mu.*",
+                "dem_flow.prm",
+                "dem/",
+                "continuum/"};
+      }
+
       std::string
       summary() const override
       {

@@ -61,6 +61,11 @@ namespace
     {
       return "test verb";
     }
+    std::vector<std::string>
+    owned_files() const override
+    {
+      return {"result.txt", "snapshot_*.vtu", "cells/"};
+    }
     void
     declare_parameters(dealii::ParameterHandler &prm) const override
     {
@@ -306,6 +311,36 @@ TEST_F(DriverTest, ExistingResultsNeedForce)
   EXPECT_EQ(verb.n_runs, 1);
   EXPECT_EQ(drive_probe(prm, /*force=*/true), 0);
   EXPECT_EQ(verb.n_runs, 2);
+}
+
+// --force removes the old run's files (what the verb owns, and
+// parameters.prm) before the new run writes, and nothing else: a new run
+// never sits beside an old run's snapshots or summary.
+TEST_F(DriverTest, ForceRemovesWhatTheVerbOwnsAndNothingElse)
+{
+  const auto prm = write_prm(good);
+  const auto out = dir / "out";
+  ASSERT_EQ(drive_probe(prm), 0);
+  if (is_root())
+    {
+      std::ofstream(out / "snapshot_00017.vtu") << "old\n";
+      fs::create_directories(out / "cells");
+      std::ofstream(out / "cells" / "cell.checkpoint") << "old\n";
+      std::ofstream(out / "notes.txt") << "the user's\n";
+      std::ofstream(out / "snapshot_notes.txt") << "the user's too\n";
+    }
+  barrier();
+  verb.exit_code = 1; // the new run fails: nothing of the old one is left
+  EXPECT_EQ(drive_probe(prm, /*force=*/true), 1);
+  if (is_root())
+    {
+      EXPECT_FALSE(fs::exists(out / "snapshot_00017.vtu"));
+      EXPECT_FALSE(fs::exists(out / "cells"));
+      EXPECT_TRUE(fs::exists(out / "notes.txt"));
+      EXPECT_TRUE(fs::exists(out / "snapshot_notes.txt"));
+      EXPECT_TRUE(fs::exists(out / "result.txt")); // the new run's
+      EXPECT_TRUE(fs::exists(out / "parameters.prm"));
+    }
 }
 
 TEST_F(DriverTest, VerbKnowsWhetherItResumesOrOverwrites)

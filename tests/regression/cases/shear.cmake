@@ -35,16 +35,14 @@ add_test(NAME regression.shear_resume
 set_tests_properties(regression.shear_resume PROPERTIES LABELS regression)
 
 # SIGTERM stops a run at a record boundary with a checkpoint (exit 143, how
-# to continue); a second writer in its directory is refused (also on 2
-# ranks); --resume continues bit for bit, does nothing on a finished run and
+# to continue); a second writer in its directory is refused; --resume continues bit for bit, does nothing on a finished run and
 # refuses a missing or empty directory; a second signal stops at once.
 add_test(NAME regression.shear_signal
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_signal.sh
           $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm
-          ${CMAKE_CURRENT_BINARY_DIR}/shear_signal
-          "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe")
+          ${CMAKE_CURRENT_BINARY_DIR}/shear_signal)
 set_tests_properties(regression.shear_signal PROPERTIES
-  LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 600)
+  LABELS regression TIMEOUT 600)
 
 # The serial verbs (shear, dem-flow, verify) are refused under mpirun with
 # more ranks, before any work: every rank would run the whole job into the

@@ -3,9 +3,9 @@
 #   1. the uninterrupted run, in OUT/full;
 #   2. a run in OUT/cut, paused (SIGSTOP) once it has written a checkpoint,
 #      so that it holds its lock whatever the machine's speed: a second
-#      writer (serial and, with MPIEXEC, on 2 ranks) is refused with exit 2,
-#      naming the directory and the holder's pid and host, and touches
-#      nothing;
+#      writer is refused with exit 2, naming the directory and the holder's
+#      pid and host, and touches nothing (shear is serial: on 2 ranks it is
+#      refused before it looks at the directory, regression.shear_two_ranks);
 #   3. SIGTERM: the run stops at its next record boundary, exits 143, says
 #      how to continue, releases its lock; that command gives the
 #      uninterrupted run's summary.json and last snapshot bit for bit;
@@ -13,9 +13,9 @@
 #      rewritten); on a missing or empty directory it is refused (exit 2);
 #   5. two signals: the second ends the run at once (lock released, the
 #      checkpoint on disk still resumes).
-# Usage: shear_signal.sh COHFLOW PRM OUT [MPIEXEC]
+# Usage: shear_signal.sh COHFLOW PRM OUT
 set -u
-cohflow=$1 prm=$2 out=$3 mpiexec=${4:-}
+cohflow=$1 prm=$2 out=$3 mpiexec=
 fail() { echo "shear_signal: $*"; exit 1; }
 pid=
 # A paused run left behind by a failed check would hold the test's output
