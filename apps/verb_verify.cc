@@ -511,13 +511,14 @@ namespace cohflow::apps
       std::vector<std::string>
       owned_files() const override
       {
+        // Not dem/: a finished DEM flow there is reused when its parameters
+        // are this case's (and rerun when not), so --force keeps the
+        // expensive half.
         return {"verify.json",
                 "verify.txt",
                 "comparison.csv",
                 "overlay.*",
                 "local_mu.*",
-                "dem_flow.prm",
-                "dem/",
                 "continuum/"};
       }
 
