@@ -141,3 +141,27 @@ TEST(Verify, RefusesDemGrainsOtherThanTheTables)
   EXPECT_NE(errors.find("grains.prm:"), std::string::npos) << errors;
   EXPECT_FALSE(fs::exists(dir / "dem"));
 }
+
+// The shipped case runs from a clean checkout on its shipped DEM result
+// (data/verification/plane_cohesionless, reused after checking that its
+// parameters are the case's), into finite errors.
+TEST(Verify, ShippedCaseRunsOnItsShippedDemResult)
+{
+  const auto  dir = cohflow::testing::scratch_directory("verify") / "shipped";
+  std::string errors;
+  const std::string command =
+    "cd " + std::string(COHFLOW_SOURCE_DIR) + " && " +
+    std::string(COHFLOW_BINARY) +
+    " verify data/scenes/verify/plane_cohesionless.prm --output " +
+    dir.string() + " --quiet --force";
+  const int status = std::system((command + " > /dev/null 2> " +
+                                  (dir.parent_path() / "shipped.err").string())
+                                   .c_str());
+  errors           = read_file(dir.parent_path() / "shipped.err");
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << errors;
+  const std::string json = read_file(dir / "verify.json");
+  EXPECT_NE(json.find("\"dem_reused\": true"), std::string::npos) << json;
+  using cohflow::coupling::json::find_number;
+  EXPECT_TRUE(std::isfinite(find_number(json, "l2_error"))) << json;
+  EXPECT_GT(find_number(json, "points"), 50) << json;
+}
