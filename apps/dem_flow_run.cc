@@ -173,7 +173,7 @@ namespace cohflow::apps
       return problem;
     coupling::CurvePlot plot;
     plot.title   = "time-averaged velocity profile, " + title.str();
-    plot.x_label = "u_x  [sqrt(g d)]";
+    plot.x_label = "u  [sqrt(g d)]";
     plot.y_label = "z  [d]";
     coupling::PlotCurve dem;
     dem.title   = "DEM (coarse-grained, +- standard error)";

@@ -2,8 +2,10 @@
 #include <coupling/gnuplot.h>
 #include <coupling/output_directory.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 namespace cohflow::coupling
@@ -33,6 +35,22 @@ namespace cohflow::coupling
       return out.str();
     }
 
+    /// A log axis over less than a decade has no tics to read: such data
+    /// get a linear one.
+    bool
+    spans_a_decade(const CurvePlot &plot)
+    {
+      double lo = std::numeric_limits<double>::infinity(), hi = 0;
+      for (const auto &c : plot.curves)
+        for (const double x : c.x)
+          if (std::isfinite(x) && x > 0)
+            {
+              lo = std::min(lo, x);
+              hi = std::max(hi, x);
+            }
+      return hi > 10 * lo;
+    }
+
     std::string
     style(const PlotCurve &c)
     {
@@ -52,12 +70,14 @@ namespace cohflow::coupling
       out << std::setprecision(10)
           << "# Written by cohflow (coupling/curve_plot.cc); gnuplot -e "
              "\"outfile='x.png'\" this.gp\n"
-          << "set terminal pngcairo size 800,800 font ',11'\n"
+          // Titles are names (sigma_xy, file paths): no enhanced-text
+          // subscripts.
+          << "set terminal pngcairo size 800,800 font ',11' noenhanced\n"
           << "set output outfile\n"
-          << "set title \"" << plot.title << "\" noenhanced\n"
+          << "set title \"" << plot.title << "\"\n"
           << "set xlabel '" << plot.x_label << "'\nset ylabel '" << plot.y_label
           << "'\nset grid\nset key top left\n";
-      if (plot.log_x)
+      if (plot.log_x && spans_a_decade(plot))
         out << "set logscale x\n";
       if (plot.shaded_y)
         out << "set object 1 rect from graph 0, first " << plot.shaded_y->first

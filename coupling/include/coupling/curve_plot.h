@@ -32,7 +32,8 @@ namespace cohflow::coupling
     std::string                              shaded_label;
     /// Dashed horizontal lines at these y (e.g. excluded boundary layers).
     std::vector<double> y_marks;
-    bool                log_x = false;
+    /// Log x axis (when the data span a decade; a linear one otherwise).
+    bool log_x = false;
   };
 
   /// Writes <png stem>.dat and <png stem>.gp and renders @p png. Returns an
