@@ -32,22 +32,6 @@ namespace cohflow::coupling
       return n > 0 ? sum / n : nan;
     }
 
-    /// Trapezoidal integral of column @p name over z in [a, b].
-    double
-    integral_over(const CoarseGrainedProfile &p,
-                  const std::string          &name,
-                  double                      a,
-                  double                      b)
-    {
-      const int    n   = 400;
-      const double dz  = (b - a) / n;
-      double       sum = 0;
-      for (int k = 0; k <= n; ++k)
-        sum +=
-          (k == 0 || k == n ? 0.5 : 1.0) * interpolate(p, name, a + k * dz);
-      return sum * dz;
-    }
-
     double
     drift_of(const std::vector<GravityFlowRecord> &series, double t0)
     {
@@ -72,20 +56,29 @@ namespace cohflow::coupling
   } // namespace
 
   double
+  linear_at(const std::vector<double> &x,
+            const std::vector<double> &y,
+            double                     at)
+  {
+    if (x.size() < 2)
+      return nan;
+    const double slack = 1e-12 * (x.back() - x.front());
+    if (at < x.front() - slack || at > x.back() + slack)
+      return nan;
+    const auto        it = std::upper_bound(x.begin(), x.end(), at);
+    const std::size_t k =
+      std::min<std::size_t>(x.size() - 2,
+                            std::max<std::ptrdiff_t>(0, it - x.begin() - 1));
+    const double s = (at - x[k]) / (x[k + 1] - x[k]);
+    return (1 - s) * y[k] + s * y[k + 1];
+  }
+
+  double
   interpolate(const CoarseGrainedProfile &profile,
               const std::string          &name,
               double                      y)
   {
-    const auto &v = profile.column(name).value;
-    const auto &z = profile.y;
-    if (z.empty() || y < z.front() || y > z.back())
-      return nan;
-    const auto   it = std::upper_bound(z.begin(), z.end(), y);
-    const size_t k =
-      std::min<std::size_t>(z.size() - 2,
-                            std::max<std::ptrdiff_t>(0, it - z.begin() - 1));
-    const double s = (y - z[k]) / (z[k + 1] - z[k]);
-    return (1 - s) * v[k] + s * v[k + 1];
+    return linear_at(profile.y, profile.column(name).value, y);
   }
 
   CoarseGrainedProfile
@@ -180,7 +173,8 @@ namespace cohflow::coupling
           top = s.solid_depth / s.bulk_packing_fraction;
       }
     s.equivalent_depth = top;
-    s.flux             = integral_over(z, "u_x", 0, top);
+    s.flux =
+      trapezoid([&](double y) { return interpolate(z, "u_x", y); }, 0, top);
     s.surface_velocity = chute ? nan : interpolate(z, "u_x", top);
     s.centre_velocity  = chute ? interpolate(z, "u_x", 0.5 * top) : nan;
     return s;

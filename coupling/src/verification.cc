@@ -17,30 +17,12 @@ namespace cohflow::coupling
       return reference != 0 ? (value - reference) / std::abs(reference) : nan;
     }
 
-    /// Trapezoidal integral of f over [a, b] on n intervals.
-    template <typename F>
-    double
-    integral(F f, double a, double b, int n = 400)
-    {
-      const double dz  = (b - a) / n;
-      double       sum = 0;
-      for (int k = 0; k <= n; ++k)
-        sum += (k == 0 || k == n ? 0.5 : 1.0) * f(a + k * dz);
-      return sum * dz;
-    }
   } // namespace
 
   double
   continuum_velocity(const ContinuumProfile &c, double z)
   {
-    if (c.z.size() < 2 || z < c.z.front() - 1e-12 || z > c.z.back() + 1e-12)
-      return nan;
-    const auto        it = std::upper_bound(c.z.begin(), c.z.end(), z);
-    const std::size_t k =
-      std::min<std::size_t>(c.z.size() - 2,
-                            std::max<std::ptrdiff_t>(0, it - c.z.begin() - 1));
-    const double s = (z - c.z[k]) / (c.z[k + 1] - c.z[k]);
-    return (1 - s) * c.u[k] + s * c.u[k + 1];
+    return linear_at(c.z, c.u, z);
   }
 
   double
@@ -105,11 +87,11 @@ namespace cohflow::coupling
     c.l2_error = norm2 > 0 ? std::sqrt(diff2 / norm2) : nan;
 
     c.flux_dem =
-      integral([&](double z) { return interpolate(dem, "u_x", z); }, 0, depth);
+      trapezoid([&](double z) { return interpolate(dem, "u_x", z); }, 0, depth);
     c.flux_continuum =
-      integral([&](double z) { return continuum_velocity(continuum, z); },
-               0,
-               depth);
+      trapezoid([&](double z) { return continuum_velocity(continuum, z); },
+                0,
+                depth);
     c.flux_error = relative(c.flux_continuum, c.flux_dem);
 
     const double z_velocity = rules.chute ? 0.5 * depth : depth;

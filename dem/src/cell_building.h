@@ -6,6 +6,7 @@
 // checkpoint is checked against. Internal to dem/.
 
 #include <dem/binary_io.h>
+#include <dem/contact_dynamics.h>
 #include <dem/size_distribution.h>
 #include <dem/solver_settings.h>
 
@@ -193,6 +194,22 @@ namespace cohflow::dem::building
     s.contact_alert        = p.contact_alert;
     s.periodic_width       = periodic_width;
     return s;
+  }
+
+  /// A loaded checkpoint continues with the loading cell's NLGS controls
+  /// (the same values continue bit-identically; others are for studies of
+  /// their effect from one state).
+  template <typename Cell>
+  void
+  use_solver_controls(ContactDynamics &engine, const Cell &p)
+  {
+    auto &s                = engine.settings();
+    s.tolerance            = p.tolerance;
+    s.max_sweeps           = p.max_sweeps;
+    s.alternate_directions = p.alternate_sweep_directions;
+    s.relaxation           = p.relaxation;
+    engine.set_sweep_order(p.sweep_order);
+    s.acceleration = p.acceleration;
   }
 
   /// A checkpoint's physics: named text fields that a resumed run must

@@ -456,13 +456,7 @@ namespace cohflow::dem
     binary::read(in, frozen_);
     engine_.load_state(in);
     binary::expect_tag(in, "end GravityFlowCell");
-    engine_.settings().tolerance  = parameters_.tolerance;
-    engine_.settings().max_sweeps = parameters_.max_sweeps;
-    engine_.settings().alternate_directions =
-      parameters_.alternate_sweep_directions;
-    engine_.settings().relaxation = parameters_.relaxation;
-    engine_.set_sweep_order(parameters_.sweep_order);
-    engine_.settings().acceleration = parameters_.acceleration;
-    prepared_                       = true;
+    use_solver_controls(engine_, parameters_);
+    prepared_ = true;
   }
 } // namespace cohflow::dem

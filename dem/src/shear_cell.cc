@@ -462,15 +462,7 @@ namespace cohflow::dem
     binary::read_struct(in, compaction_summary_);
     engine_.load_state(in);
     binary::expect_tag(in, "end ShearCell");
-    // The solver controls are this run's (the same values continue
-    // bit-identically; other values are for studies of their effect).
-    engine_.settings().tolerance  = parameters_.tolerance;
-    engine_.settings().max_sweeps = parameters_.max_sweeps;
-    engine_.settings().alternate_directions =
-      parameters_.alternate_sweep_directions;
-    engine_.settings().relaxation = parameters_.relaxation;
-    engine_.set_sweep_order(parameters_.sweep_order);
-    engine_.settings().acceleration = parameters_.acceleration;
-    prepared_                       = true;
+    use_solver_controls(engine_, parameters_);
+    prepared_ = true;
   }
 } // namespace cohflow::dem

@@ -73,6 +73,25 @@ namespace cohflow::coupling
   CoarseGrainedProfile
   read_profile_csv(const std::filesystem::path &file);
 
+  /// Linear interpolation of y(x) at @p at, for x increasing (NaN outside
+  /// [x.front(), x.back()], up to round-off of the range).
+  double
+  linear_at(const std::vector<double> &x,
+            const std::vector<double> &y,
+            double                     at);
+
+  /// Trapezoidal integral of @p f over [a, b] on @p n intervals.
+  template <typename F>
+  double
+  trapezoid(F f, double a, double b, int n = 400)
+  {
+    const double dz  = (b - a) / n;
+    double       sum = 0;
+    for (int k = 0; k <= n; ++k)
+      sum += (k == 0 || k == n ? 0.5 : 1.0) * f(a + k * dz);
+    return sum * dz;
+  }
+
   /// Linear interpolation of column @p name of @p profile at @p y (NaN
   /// outside its range).
   double
