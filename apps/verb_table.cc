@@ -177,6 +177,18 @@ namespace cohflow::apps
           return 1;
         }
       std::cout << "figures in " << out.path().string() << std::endl;
+      if (const auto missing = coupling::quantities_not_plotted(t);
+          !missing.empty())
+        {
+          std::string names;
+          for (const auto &q : missing)
+            names += (names.empty() ? "" : ", ") + q;
+          std::cerr << "cohflow table: note: '" << o.table.string()
+                    << "' has no finite " << names
+                    << " (NaN at every point): those panels say so instead "
+                       "of a plot"
+                    << std::endl;
+        }
       return 0;
     }
 

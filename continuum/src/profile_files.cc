@@ -1,9 +1,9 @@
 #include "profile_files.h"
 
+#include <coupling/gnuplot.h>
 #include <coupling/output_directory.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -37,7 +37,8 @@ namespace cohflow::continuum
 
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,650 font 'sans,12'\n"
-       << "set output 'profile.png.tmp'\n"
+       << "if (!exists('outfile')) outfile = 'profile.png'\n"
+       << "set output outfile\n"
        << "set datafile separator ','\n"
        << "set grid\n"
        << (axis.vertical ? "set key left top\n" : "set key center center\n")
@@ -57,11 +58,20 @@ namespace cohflow::continuum
          << summary.reference << "'";
     gp << "\n";
     coupling::write_text_atomically(dir / "profile.gp", gp.str());
-    const std::string command = "cd '" + dir.string() +
-                                "' && gnuplot profile.gp > /dev/null 2>&1 && "
-                                "mv -f profile.png.tmp profile.png";
-    if (std::system(command.c_str()) != 0)
-      std::cerr << "cohflow: warning: gnuplot failed; no profile.png"
-                << std::endl;
+    // A picture gnuplot could not draw is a warning (the numbers are in
+    // profile.csv); one the disk could not take is the write error it is.
+    try
+      {
+        coupling::render_png(dir / "profile.png", dir / "profile.gp");
+      }
+    catch (const coupling::WriteError &)
+      {
+        throw;
+      }
+    catch (const std::exception &e)
+      {
+        std::cerr << "cohflow: warning: no profile.png: " << e.what()
+                  << std::endl;
+      }
   }
 } // namespace cohflow::continuum

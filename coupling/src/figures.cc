@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -185,6 +186,50 @@ namespace cohflow::coupling
              "unset label 1\n";
     }
 
+    /// The quantities a figure plots, by table field name.
+    const std::vector<std::string> &
+    plotted_quantities()
+    {
+      static const std::vector<std::string> q = {"q_over_p",
+                                                 "packing_fraction",
+                                                 "c_over_p",
+                                                 "coordination",
+                                                 "anisotropy"};
+      return q;
+    }
+
+    /// Those of plotted_quantities() with a finite mean at some used point.
+    std::set<std::string>
+    finite_quantities(const RheologyTable &t)
+    {
+      std::set<std::string> finite;
+      for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
+        for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+          {
+            const auto pt = t.point(i, j);
+            if (pt.n_replicas_used == 0)
+              continue;
+            for (const auto &q : plotted_quantities())
+              if (const auto f = pt.fields.find(q);
+                  f != pt.fields.end() && std::isfinite(f->second.mean))
+                finite.insert(q);
+          }
+      return finite;
+    }
+
+    /// A panel of @p quantity: "plot @p what" or, when the table has no
+    /// finite value of it (a closed-form table has q/p and c/p only), a
+    /// placeholder saying so.
+    std::string
+    panel(const std::set<std::string> &finite,
+          const std::string           &quantity,
+          const std::string           &what)
+    {
+      if (finite.count(quantity) == 0)
+        return unavailable("no finite " + quantity + " in the table");
+      return "plot " + what + "\n";
+    }
+
     struct Figure
     {
       std::string name;
@@ -193,8 +238,13 @@ namespace cohflow::coupling
 
     /// @p first_cohesive: 1-based index of the first eta > 0 in the
     /// table's eta axis, 0 if it has none (a cohesionless campaign).
+    /// @p finite: finite_quantities() of the table (all of them by
+    /// default, for the names).
     std::vector<Figure>
-    figures(const std::map<std::string, double> &p, int first_cohesive)
+    figures(const std::map<std::string, double> &p,
+            int                                  first_cohesive,
+            const std::set<std::string> &finite = {plotted_quantities().begin(),
+                                                   plotted_quantities().end()})
     {
       const bool mu_ok  = std::isfinite(get(p, "mu1"));
       const bool coh_ok = std::isfinite(get(p, "k0"));
@@ -205,7 +255,9 @@ namespace cohflow::coupling
           return unavailable("no c/p: the table has no cohesive cells");
         if (!mu_ok)
           return unavailable("no c/p: the mu(I) fit failed");
-        return "plot " + points(x, 7, 8, first_cohesive) + curves + "\n";
+        return panel(finite,
+                     "c_over_p",
+                     points(x, 7, 8, first_cohesive) + curves);
       };
       std::vector<Figure> f;
       f.push_back(
@@ -214,19 +266,19 @@ namespace cohflow::coupling
          "set logscale x\nset xlabel 'I'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
          "set label 2 qp_note at graph 0.98, 0.96 right\n"
          "set key right bottom\n"
-         "set title 'q/p vs I (error bars: std over records)'\nplot " +
-           points(1, 3, 4) +
-           (mu_ok ?
-              ", mu(x) with lines lw 2 lc 'black' title sprintf('{/Symbol "
-              "m}(I): {/Symbol m}_1 = %.3f, {/Symbol m}_2 = %.3f, I_0 = "
-              "%.3f', mu1, mu2, I0)" :
-              "") +
-           "\n"});
+         "set title 'q/p vs I (error bars: std over records)'\n" +
+           panel(finite,
+                 "q_over_p",
+                 points(1, 3, 4) +
+                   (mu_ok ? ", mu(x) with lines lw 2 lc 'black' title "
+                            "sprintf('{/Symbol m}(I): {/Symbol m}_1 = %.3f, "
+                            "{/Symbol m}_2 = %.3f, I_0 = %.3f', mu1, mu2, I0)" :
+                            ""))});
       f.push_back({"fig3b_packing_fraction",
                    "set logscale x\nset xlabel 'I'\nset ylabel '{/Symbol n}'\n"
                    "set key left bottom\n"
-                   "set title 'packing fraction vs I'\nplot " +
-                     points(1, 5, 6) + "\n"});
+                   "set title 'packing fraction vs I'\n" +
+                     panel(finite, "packing_fraction", points(1, 5, 6))});
       f.push_back({"fig4_cohesion",
                    "set logscale x\nset xlabel 'I'\nset ylabel 'c/(p "
                    "{/Symbol h})'\nset key right top\n"
@@ -235,11 +287,12 @@ namespace cohflow::coupling
       f.push_back({"fig5_texture",
                    "set multiplot layout 1,2\nset logscale x\nset xlabel "
                    "'I'\nset key right top\nset ylabel 'Z'\nset title "
-                   "'coordination number'\nplot " +
-                     points(1, 9, 10) +
-                     "\nset ylabel 'a_c'\nset key left top\nset title "
-                     "'contact anisotropy'\nplot " +
-                     points(1, 11, 12) + "\nunset multiplot\n"});
+                   "'coordination number'\n" +
+                     panel(finite, "coordination", points(1, 9, 10)) +
+                     "set ylabel 'a_c'\nset key left top\nset title "
+                     "'contact anisotropy'\n" +
+                     panel(finite, "anisotropy", points(1, 11, 12)) +
+                     "unset multiplot\n"});
       f.push_back(
         {"fig6_collapse",
          "set terminal pngcairo size 1100,850 enhanced font 'Sans,11'\n"
@@ -256,23 +309,25 @@ namespace cohflow::coupling
            "set key left bottom\nset ylabel '{/Symbol n}/{/Symbol "
            "n}_{max}({/Symbol h})'\n" +
            (nu_ok ?
-              "plot " + points(13, 14, 15) + "\n" :
+              panel(finite, "packing_fraction", points(13, 14, 15)) :
               unavailable("no nu_{max}: the packing-fraction fit failed")) +
-           "set key right top\nset ylabel 'Z'\nplot " + points(13, 9, 10) +
-           "\nset key left top\nset ylabel 'a_c'\nplot " + points(13, 11, 12) +
-           "\nunset multiplot\n"});
+           "set key right top\nset ylabel 'Z'\n" +
+           panel(finite, "coordination", points(13, 9, 10)) +
+           "set key left top\nset ylabel 'a_c'\n" +
+           panel(finite, "anisotropy", points(13, 11, 12)) +
+           "unset multiplot\n"});
       f.push_back(
         {"fig7_q_over_p_vs_Ic",
          "set logscale x\nset xlabel 'I_c'\nset ylabel 'q/p'\nset yrange [0:qpmax]\n"
          "set label 2 qp_note at graph 0.98, 0.96 right\n"
          "set title 'q/p vs I_c with the analytic estimates "
-         "(P4, P6, P8)'\nset samples 300\nplot " +
-           points(13, 3, 4) +
-           (mu_ok && coh_ok ?
-              ", for [j=1:N] qp(x, eta(j)) with lines lw 1.5 lc j "
-              "notitle" :
-              "") +
-           "\n"});
+         "(P4, P6, P8)'\nset samples 300\n" +
+           panel(finite,
+                 "q_over_p",
+                 points(13, 3, 4) + (mu_ok && coh_ok ?
+                                       ", for [j=1:N] qp(x, eta(j)) with "
+                                       "lines lw 1.5 lc j notitle" :
+                                       ""))});
       return f;
     }
 
@@ -301,6 +356,17 @@ namespace cohflow::coupling
     return names;
   }
 
+  std::vector<std::string>
+  quantities_not_plotted(const RheologyTable &table)
+  {
+    const auto               finite = finite_quantities(table);
+    std::vector<std::string> missing;
+    for (const auto &q : plotted_quantities())
+      if (finite.count(q) == 0)
+        missing.push_back(q);
+    return missing;
+  }
+
   std::string
   write_figures(const RheologyTable         &table,
                 const std::filesystem::path &directory,
@@ -319,7 +385,8 @@ namespace cohflow::coupling
         });
         const int  first_cohesive =
           first == etas.end() ? 0 : int(first - etas.begin()) + 1;
-        for (const auto &f : figures(p, first_cohesive))
+        for (const auto &f :
+             figures(p, first_cohesive, finite_quantities(table)))
           try
             {
               render(directory, f.name, head + f.body, gnuplot);

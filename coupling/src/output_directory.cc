@@ -45,6 +45,20 @@ namespace cohflow::coupling
                          "': " + std::strerror(ENOSPC) +
                          " (injected by COHFLOW_FAULT_WRITE)");
     }
+
+    /// @p message with the temporary file's name replaced by the target's:
+    /// the user knows the file by the name it was to have.
+    std::string
+    naming_the_target(std::string     message,
+                      const fs::path &temporary,
+                      const fs::path &target)
+    {
+      const std::string from = temporary.string(), to = target.string();
+      for (auto at = message.find(from); at != std::string::npos;
+           at      = message.find(from, at + to.size()))
+        message.replace(at, from.size(), to);
+      return message;
+    }
   } // namespace
 
   void
@@ -83,15 +97,23 @@ namespace cohflow::coupling
     const fs::path temporary =
       target.parent_path() /
       ("." + target.filename().string() + ".tmp." + std::to_string(getpid()));
+    const auto remove_temporary = [&temporary] {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+    };
     try
       {
         inject_write_fault(target);
         write(temporary);
       }
+    catch (const WriteError &e)
+      {
+        remove_temporary();
+        throw WriteError(naming_the_target(e.what(), temporary, target));
+      }
     catch (...)
       {
-        std::error_code ignored;
-        fs::remove(temporary, ignored);
+        remove_temporary();
         throw;
       }
     std::error_code error;

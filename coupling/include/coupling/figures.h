@@ -15,7 +15,9 @@
 // Points sit at the measured I (and Ic from the measured I and eta); the
 // error bars are the standard deviation over the steady records, as in the
 // paper. Figures that need a fit that is missing are drawn without the
-// fitted curve (and Fig. 6/7 with alpha = 0 when the collapse fit failed).
+// fitted curve (and Fig. 6/7 with alpha = 0 when the collapse fit failed);
+// a panel of a quantity the table has no finite value of (a closed-form
+// table has no packing fraction, Z or a_c) says so instead of a plot.
 
 #include <coupling/rheology_table.h>
 
@@ -29,9 +31,14 @@ namespace cohflow::coupling
   const std::vector<std::string> &
   figure_names();
 
+  /// The plotted quantities (table field names) @p table has no finite
+  /// value of: their panels are placeholders.
+  std::vector<std::string>
+  quantities_not_plotted(const RheologyTable &table);
+
   /// Writes every figure into @p directory. Returns an empty string, or
-  /// what went wrong (gnuplot missing or failing): figures are a
-  /// by-product and never stop a run.
+  /// what went wrong (gnuplot missing or failing, a failed write): figures are
+  /// a by-product and never stop a run.
   std::string
   write_figures(const RheologyTable         &table,
                 const std::filesystem::path &directory,

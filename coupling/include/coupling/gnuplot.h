@@ -13,8 +13,10 @@
 namespace cohflow::coupling
 {
   /// Runs @p gnuplot on @p script from @p png's directory; its output goes
-  /// to <png stem>.log there. Throws std::runtime_error naming the log when
-  /// gnuplot fails or is not installed.
+  /// to <png stem>.log there. Throws std::runtime_error when gnuplot is not
+  /// installed or fails (with its first complaint and the log's name), and
+  /// WriteError when the picture it wrote stops short (gnuplot exits 0 on
+  /// a full disk); @p png is then untouched.
   void
   render_png(const std::filesystem::path &png,
              const std::filesystem::path &script,

@@ -7,3 +7,11 @@ add_test(NAME regression.table_law
           -DEXPECTED_DIR=${CMAKE_CURRENT_SOURCE_DIR}/expected/table_law
           -P ${CMAKE_CURRENT_SOURCE_DIR}/prm/table_law.cmake)
 set_tests_properties(regression.table_law PROPERTIES LABELS regression TIMEOUT 120)
+# `cohflow table plot`: a table with NaN quantities (the closed-form one) is
+# plotted with what it has, a failed or short write leaves no picture
+# (prm/table_plot.sh says what is checked).
+add_test(NAME regression.table_plot
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/table_plot.sh
+          $<TARGET_FILE:cohflow> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/table_plot)
+set_tests_properties(regression.table_plot PROPERTIES LABELS regression TIMEOUT 300)
