@@ -1,8 +1,15 @@
 #include "flow_parameters.h"
 
+#include <deal.II/base/mpi.h>
+
 #include <continuum/flow_scene.h>
 #include <coupling/rheology_tabulated.h>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 #include "calibrate_parameters.h"
@@ -338,6 +345,60 @@ namespace cohflow::apps
     refuse_ignored_adhesion();
     law = build_law();
     refuse_what_cannot_flow();
+    refuse_meshes_beyond_memory();
+  }
+
+  namespace
+  {
+    /// Bytes of the machines the run's ranks are on: this host's physical
+    /// memory times the number of hosts (ranks over ranks on this host, as
+    /// Open MPI or MPICH tell it; all on this host when neither does).
+    double
+    memory_of_the_ranks_hosts()
+    {
+      const double host =
+        double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+      const double ranks =
+        dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+      for (const char *name : {"OMPI_COMM_WORLD_LOCAL_SIZE", "MPI_LOCALNRANKS"})
+        if (const char *here = std::getenv(name); here && std::atoi(here) > 0)
+          return host * std::max(1.0, ranks / std::atoi(here));
+      return host;
+    }
+  } // namespace
+
+  // Global refinements = 12 is in the Pattern, and ran silently until
+  // std::bad_alloc: the mesh's memory is estimated from the coarse cells,
+  // the refinements (each 4 times the cells) and the adaptive cycles (each
+  // at most 1 + 3 x Refine fraction times), and a run that cannot fit into
+  // the machines' memory is refused before anything is written.
+  void
+  FlowParameters::refuse_meshes_beyond_memory() const
+  {
+    const auto &d = discretization.discretization;
+    const auto  domain =
+      continuum::create_scene(scene.geometry, grains.grains)->domain(d);
+    const double cells = double(domain.cells_x) * domain.cells_s *
+                         std::pow(4.0, d.global_refinements) *
+                         std::pow(1 + 3 * d.refine_fraction, d.adaptive_cycles);
+    const double dofs = cells * d.degree * d.degree;
+    // Measured with `cohflow flow` (inclined channel, Q2, one rank): 335 MB
+    // at 1.3e5 DoFs and 787 MB at 5.3e5, i.e. 1.15 kB per DoF above 180 MB.
+    // The matrix row of a DoF of Q_k couples (2k+1)^2 DoFs (25 for Q2).
+    const double per_dof =
+      1200 * std::max(1.0, (2. * d.degree + 1) * (2 * d.degree + 1) / 25);
+    const double bytes     = 200e6 + per_dof * dofs;
+    const double available = memory_of_the_ranks_hosts();
+    if (bytes <= available)
+      return;
+    std::ostringstream what;
+    what.precision(3);
+    what << "the mesh would have about " << cells << " cells and " << dofs
+         << " DoFs (Q" << d.degree << "), about " << bytes / 1e9
+         << " GB of memory, more than the " << available / 1e9
+         << " GB of the machines the run is on; use fewer global refinements "
+            "(or coarse cells, or adaptive cycles)";
+    throw ParameterError({"Discretization"}, "Global refinements", what.str());
   }
 
   // The laws without an adhesion index (mu(I); constant cohesion, whose c

@@ -103,6 +103,10 @@ namespace cohflow::apps
     build_law() const;
     void
     refuse_what_cannot_flow() const;
+    /// Refuses a mesh whose estimated memory exceeds the machines' (with
+    /// the estimate, at Discretization/Global refinements).
+    void
+    refuse_meshes_beyond_memory() const;
     /// Refuses a law that does not read fc (mu(I), constant cohesion)
     /// with a nonzero Grains/Adhesion force.
     void

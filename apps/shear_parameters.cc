@@ -53,6 +53,59 @@ namespace cohflow::apps
                         "Periodic length of the flow in mean diameters.");
     }
 
+    /// Total disk area of the sample in mean diameters squared.
+    template <typename Cell>
+    double
+    sample_area(const Cell &cell)
+    {
+      // Unit-mean diameters: <d^2> / <d>^2 of the sample's law.
+      const dem::SizeDistribution psd{1.0, cell.size_ratio, cell.size_law};
+      const double                mean_d2 = psd.mean_square_diameter() /
+                             (psd.mean_diameter() * psd.mean_diameter());
+      return cell.n_particles * 0.25 * pi * mean_d2;
+    }
+
+    /// Periodic width of the cell in mean diameters: the dense cell's is
+    /// estimated from Np, the size distribution and its aspect ratio at a
+    /// packing fraction of 0.8 (as the cell sizes its width).
+    double
+    periodic_width(const dem::ShearCellParameters &cell)
+    {
+      return std::sqrt(sample_area(cell) / 0.8 * cell.width_over_height);
+    }
+
+    double
+    periodic_width(const dem::GravityFlowParameters &cell)
+    {
+      return cell.width;
+    }
+
+    /// Contact detection bins the disks by d_max, so a bin holds up to
+    /// (d_max/d_min)^2 of the smallest ones: at 1000 that is the largest
+    /// sample the Pattern admits (10^6 disks) in one bin and the search is
+    /// quadratic; beyond, the smallest gaps also near the round-off of the
+    /// largest disks' coordinates. The paper uses 10.
+    constexpr double max_size_ratio = 1000;
+
+    /// The largest disk must not reach its own periodic image: d_max < W.
+    template <typename Cell>
+    void
+    refuse_disks_wider_than_the_cell(const Cell &cell)
+    {
+      const dem::SizeDistribution psd{1.0, cell.size_ratio, cell.size_law};
+      const double largest = cell.size_ratio / psd.mean_diameter();
+      const double width   = periodic_width(cell);
+      if (largest >= width)
+        throw ParameterError(
+          {"Sample"},
+          "Maximum diameter",
+          "the largest disk (d_max = " + str(largest) +
+            " mean diameters at d_max/d_min = " + str(cell.size_ratio) +
+            ") reaches across the cell's periodic width (" + str(width) +
+            " mean diameters): it would touch its own periodic image; use a "
+            "smaller d_max/d_min, or more particles or a wider cell");
+    }
+
     void
     parse_cell_shape(ParameterHandler &prm, dem::ShearCellParameters &cell)
     {
@@ -131,7 +184,16 @@ namespace cohflow::apps
                            "d_max = " + str(d_max) +
                              " is smaller than d_min = " + str(d_min) +
                              "; d_max >= d_min is required");
+    if (!(d_max / d_min <= max_size_ratio))
+      throw ParameterError({"Sample"},
+                           "Maximum diameter",
+                           "d_max/d_min = " + str(d_max / d_min) +
+                             " is above " + str(max_size_ratio) +
+                             ": the contact search bins by d_max and would "
+                             "hold up to (d_max/d_min)^2 of the smallest "
+                             "disks in one bin (the paper: 10)");
     cell.size_ratio = d_max / d_min;
+    refuse_disks_wider_than_the_cell(cell);
   }
 
   template void
@@ -509,13 +571,7 @@ namespace cohflow::apps
   double
   ShearParameters::estimated_height() const
   {
-    // Unit-mean diameters: <d^2> / <d>^2 of the sample's law.
-    const dem::SizeDistribution psd{1.0, cell.size_ratio, cell.size_law};
-    const double                mean_d2 =
-      psd.mean_square_diameter() / (psd.mean_diameter() * psd.mean_diameter());
-    const double area  = cell.n_particles * 0.25 * pi * mean_d2;
-    const double width = std::sqrt(area / 0.8 * cell.width_over_height);
-    return area / (0.8 * width);
+    return sample_area(cell) / (0.8 * periodic_width(cell));
   }
 
   void

@@ -21,6 +21,14 @@ cohflow_regression(shear_bad_range VERB shear
 cohflow_regression(shear_bad_diameters VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_diameters.prm
   EXPECT_ERROR "shear_bad_diameters.prm:4: parameter 'Sample/Maximum diameter': d_max = 1 is smaller than d_min = 2")
+# Values in their Patterns that failed only after work started (issue:
+# d_max/d_min = 1e120 ended in the engine's allocation).
+cohflow_regression(shear_huge_size_ratio VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_huge_size_ratio.prm
+  EXPECT_ERROR "shear_huge_size_ratio.prm:6: parameter 'Sample/Maximum diameter': d_max/d_min = 1e\\+120 is above 1000")
+cohflow_regression(shear_disk_wider_than_cell VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_disk_wider_than_cell.prm
+  EXPECT_ERROR "shear_disk_wider_than_cell.prm:7: parameter 'Sample/Maximum diameter': the largest disk .* its own periodic image")
 cohflow_regression(shear_bad_exclusion VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_exclusion.prm
   EXPECT_ERROR "shear_bad_exclusion.prm:6: parameter 'Measurements/Wall exclusion'.*control volume")
