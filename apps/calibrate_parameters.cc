@@ -204,6 +204,62 @@ namespace cohflow::apps
       }
   }
 
+  namespace
+  {
+    /// The first `set NAME = VALUE` line of subsection @p name that differs
+    /// between @p prm and @p defaults, as (NAME, VALUE); empty if none.
+    std::pair<std::string, std::string>
+    first_changed_entry(const dealii::ParameterHandler &prm,
+                        const dealii::ParameterHandler &defaults,
+                        const std::string              &name,
+                        const std::vector<std::string> &only = {})
+    {
+      std::istringstream now(subsection_text(prm, name)),
+        then(subsection_text(defaults, name));
+      for (std::string a, b; std::getline(now, a) && std::getline(then, b);)
+        {
+          const auto eq = a.find(" = ");
+          if (a == b || a.rfind("set ", 0) != 0 || eq == std::string::npos)
+            continue;
+          std::string entry = a.substr(4, eq - 4);
+          while (!entry.empty() && entry.back() == ' ')
+            entry.pop_back();
+          if (only.empty() ||
+              std::find(only.begin(), only.end(), entry) != only.end())
+            return {entry, a.substr(eq + 3)};
+        }
+      return {};
+    }
+  } // namespace
+
+  void
+  CalibrateParameters::refuse_what_calibrate_ignores(
+    const dealii::ParameterHandler &prm) const
+  {
+    if (campaign.adhesion_indices.front() != 0)
+      throw ParameterError(
+        {"Campaign"},
+        "Adhesion indices",
+        "the grid has no eta = 0: mu(I), and hence c/p, is fitted from the "
+        "eta = 0 cells, so the fits would fail after every cell ran; add 0");
+    dealii::ParameterHandler defaults;
+    declare_parameters(defaults);
+    for (const auto &[section, entries] :
+         std::vector<std::pair<std::string, std::vector<std::string>>>{
+           {"Loading", {"Inertial number", "Adhesion index"}}, {"Output", {}}})
+      if (const auto [entry, value] =
+            first_changed_entry(prm, defaults, section, entries);
+          !entry.empty())
+        throw ParameterError(
+          {section},
+          entry,
+          section + "/" + entry + " = " + value +
+            " is a `cohflow shear` parameter that calibrate does not use (the "
+            "grid, subsection Campaign, sets each cell's I and eta; no "
+            "snapshots or pictures are written): is this a shear file? Run it "
+            "with `cohflow shear`, or remove the line");
+  }
+
   coupling::ShearCellSetup
   CalibrateParameters::cell_setup(std::size_t i_index) const
   {

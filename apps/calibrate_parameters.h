@@ -55,6 +55,15 @@ namespace cohflow::apps
     void
     parse_parameters(dealii::ParameterHandler &prm);
 
+    /// Throws ParameterError for what a campaign would run without using:
+    /// a grid without eta = 0 (the fits need it, and would fail after
+    /// every cell ran) and `cohflow shear` entries it ignores
+    /// (Loading/Inertial number, Loading/Adhesion index, Output) set away
+    /// from their defaults: a shear file given to calibrate ran the
+    /// default 30-cell grid.
+    void
+    refuse_what_calibrate_ignores(const dealii::ParameterHandler &prm) const;
+
     /// The cells at the I of index @p i_index: with a per-I shear strain,
     /// the record interval and transient strain scale with it (the same
     /// number of records per cell).

@@ -277,7 +277,7 @@ namespace cohflow::apps
 
     try
       {
-        parse_parameter_file(prm, options.parameter_file);
+        parse_parameter_file(prm, options.parameter_file, verb.name());
         try
           {
             verb.parse_parameters(prm);

@@ -22,6 +22,52 @@ namespace cohflow::apps
   add_table_command(CLI::App &cli, int &exit_code);
 } // namespace cohflow::apps
 
+namespace
+{
+  constexpr int exit_user_error = 2; // docs/cli.md
+
+  /// The sub-commands of @p app, as `--help` lists them.
+  std::string
+  sub_command_names(const CLI::App &app)
+  {
+    std::string names;
+    for (const auto *sub :
+         app.get_subcommands([](const CLI::App *) { return true; }))
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    return names;
+  }
+
+  /// What a command line CLI11 refused lacks, in the words of verbs: the
+  /// first word that names no verb where one is expected ("unknown verb
+  /// 'x'"), or a missing verb, with the verbs there; else CLI11's message.
+  std::string
+  usage_problem(CLI::App &cli, int argc, char **argv, const std::string &what)
+  {
+    CLI::App   *at   = &cli;
+    std::string path = "cohflow";
+    for (int k = 1; k < argc && !at->get_subcommands({}).empty(); ++k)
+      {
+        const std::string word = argv[k];
+        if (!word.empty() && word[0] == '-')
+          continue;
+        CLI::App *next = nullptr;
+        for (auto *sub : at->get_subcommands({}))
+          if (sub->get_name() == word)
+            next = sub;
+        if (next == nullptr)
+          return path + ": unknown verb '" + word +
+                 "'; the verbs are: " + sub_command_names(*at);
+        at = next;
+        path += " " + word;
+      }
+    if (!at->get_subcommands({}).empty() &&
+        at->get_require_subcommand_min() > 0)
+      return path + ": a verb is required: " + sub_command_names(*at) + " (" +
+             path + " --help)";
+    return path + ": " + what + " (" + path + " --help)";
+  }
+} // namespace
+
 int
 main(int argc, char **argv)
 {
@@ -75,7 +121,13 @@ main(int argc, char **argv)
     }
   catch (const CLI::ParseError &e)
     {
-      return cli.exit(e);
+      if (e.get_exit_code() == 0) // --help, --version
+        return cli.exit(e);
+      // Every command-line error is a refusal before any work: exit 2, as
+      // docs/cli.md says (CLI11's own codes are 105, 106, 109, ...).
+      if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+        std::cerr << usage_problem(cli, argc, argv, e.what()) << std::endl;
+      return exit_user_error;
     }
   catch (const std::exception &e)
     {

@@ -138,23 +138,73 @@ namespace cohflow::apps
     return out;
   }
 
+  namespace
+  {
+    /// Calls visit(line_number, subsection, entry) for every `set` line of
+    /// a .prm file (the entry's name with its white space folded).
+    template <typename Visitor>
+    void
+    walk_set_lines(const std::filesystem::path &file, Visitor visit)
+    {
+      static const std::regex set_re(R"(^set\s+(.*?)\s*=.*$)");
+      walk_prm(file,
+               [&](unsigned int                    n,
+                   const std::vector<std::string> &path,
+                   const std::string              &text) {
+                 std::smatch m;
+                 if (std::regex_match(text, m, set_re))
+                   visit(n, path, one_line(m[1]));
+                 return true;
+               });
+    }
+
+    /// A .prm file that sets nothing would run every default (for
+    /// `shear`, an 8000-disk cell for hours) without a word: refused, as
+    /// an entry set twice is (deal.II silently takes the last).
+    void
+    refuse_empty_or_repeated_entries(const std::filesystem::path &file,
+                                     const std::string           &verb)
+    {
+      std::map<std::string, unsigned int> first_line;
+      walk_set_lines(file,
+                     [&](unsigned int                    n,
+                         const std::vector<std::string> &path,
+                         const std::string              &entry) {
+                       auto key = path;
+                       key.push_back(entry);
+                       const auto [at, fresh] =
+                         first_line.emplace(join(key), n);
+                       if (!fresh)
+                         throw ParameterFileError(
+                           "error in parameter file " + file.string() + ":" +
+                           std::to_string(n) + ": parameter '" + join(key) +
+                           "' is set again (first at line " +
+                           std::to_string(at->second) +
+                           "); only the last would count: keep one");
+                     });
+      if (first_line.empty())
+        throw ParameterFileError(
+          "parameter file '" + file.string() +
+          "' sets no parameter (it is empty or only comments): refused "
+          "rather than running every default; `cohflow " +
+          verb + " --print-parameters > " + file.string() +
+          "` writes a complete one to start from");
+    }
+  } // namespace
+
   unsigned int
   line_of_entry(const std::filesystem::path    &file,
                 const std::vector<std::string> &subsection,
                 const std::string              &entry)
   {
-    unsigned int     found = 0;
-    const std::regex set_re(R"(^set\s+(.*?)\s*=.*$)");
-    walk_prm(file,
-             [&](unsigned int                    n,
-                 const std::vector<std::string> &path,
-                 const std::string              &text) {
-               std::smatch m;
-               if (path == subsection && std::regex_match(text, m, set_re) &&
-                   one_line(m[1]) == one_line(entry))
-                 found = n; // the last assignment wins, as in deal.II
-               return true;
-             });
+    unsigned int found = 0;
+    walk_set_lines(file,
+                   [&](unsigned int                    n,
+                       const std::vector<std::string> &path,
+                       const std::string              &name) {
+                     if (path == subsection && name == one_line(entry))
+                       found = n; // the last assignment wins, as in deal.II
+                   });
     return found;
   }
 
@@ -178,11 +228,14 @@ namespace cohflow::apps
 
   void
   parse_parameter_file(dealii::ParameterHandler    &prm,
-                       const std::filesystem::path &file)
+                       const std::filesystem::path &file,
+                       const std::string           &verb)
   {
     if (!std::filesystem::is_regular_file(file))
       throw ParameterFileError("parameter file '" + file.string() +
                                "' does not exist or is not a file");
+    if (file.extension() != ".json")
+      refuse_empty_or_repeated_entries(file, verb);
     try
       {
         prm.parse_input(file.string(),

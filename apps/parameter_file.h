@@ -56,10 +56,13 @@ namespace cohflow::apps
 
   /// Parses @p file (.prm or .json) into @p prm. Throws ParameterFileError
   /// with a one-paragraph message for a missing file, an unknown entry or
-  /// subsection, and a value outside its Pattern.
+  /// subsection, a value outside its Pattern, and (.prm) an entry set twice
+  /// or a file that sets nothing (which would run every default of
+  /// @p verb, named in the message).
   void
   parse_parameter_file(dealii::ParameterHandler    &prm,
-                       const std::filesystem::path &file);
+                       const std::filesystem::path &file,
+                       const std::string           &verb = "<verb>");
 
   /// Turns a ParameterError into the ParameterFileError a user sees.
   ParameterFileError

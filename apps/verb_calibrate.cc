@@ -484,6 +484,7 @@ namespace cohflow::apps
       parse_parameters(dealii::ParameterHandler &prm) override
       {
         parameters.parse_parameters(prm);
+        parameters.refuse_what_calibrate_ignores(prm);
       }
 
       int

@@ -54,6 +54,14 @@ endif()
 cohflow_regression(calibrate_bad_grid VERB calibrate
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_bad_grid.prm
   EXPECT_ERROR "calibrate_bad_grid.prm:3: parameter 'Campaign/Adhesion indices'.*strictly increasing")
+# A shear file given to calibrate ran the default 30-cell grid; a grid
+# without eta = 0 ran every cell before its fit failed. Both refused.
+cohflow_regression(calibrate_shear_file VERB calibrate
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_tiny.prm
+  EXPECT_ERROR "shear_tiny.prm:12: parameter 'Loading/Inertial number': Loading/Inertial number = 0.2 is a `cohflow shear` parameter that calibrate does not use")
+cohflow_regression(calibrate_without_eta0 VERB calibrate
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/calibrate_without_eta0.prm
+  EXPECT_ERROR "calibrate_without_eta0.prm:5: parameter 'Campaign/Adhesion indices': the grid has no eta = 0")
 add_test(NAME regression.calibrate_table_refusal
   COMMAND ${CMAKE_COMMAND} -DCOHFLOW=$<TARGET_FILE:cohflow>
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/calibrate_table_refusal

@@ -21,6 +21,12 @@ cohflow_regression(shear_bad_range VERB shear
 cohflow_regression(shear_bad_diameters VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_bad_diameters.prm
   EXPECT_ERROR "shear_bad_diameters.prm:4: parameter 'Sample/Maximum diameter': d_max = 1 is smaller than d_min = 2")
+cohflow_regression(shear_empty VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_empty.prm
+  EXPECT_ERROR "shear_empty.prm' sets no parameter \\(it is empty or only comments\\): refused rather than running every default; `cohflow shear --print-parameters > ")
+cohflow_regression(shear_duplicate_entry VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_duplicate_entry.prm
+  EXPECT_ERROR "shear_duplicate_entry.prm:5: parameter 'Sample/Seed' is set again \\(first at line 4\\)")
 # Values in their Patterns that failed only after work started (issue:
 # d_max/d_min = 1e120 ended in the engine's allocation).
 cohflow_regression(shear_huge_size_ratio VERB shear
