@@ -486,6 +486,11 @@ namespace cohflow::coupling::hdf5
       throw Error("'" + name + "' is not a " + format + " file (it is a '" +
                   found + "')");
     const long long version = int_attribute("format_version");
+    if (version < 1) // versions count from 1
+      throw Error("'" + name + "' claims format version " +
+                  std::to_string(version) + " of " + format +
+                  ", which does not exist (versions count from 1): the file "
+                  "is damaged");
     if (version > max_version)
       throw Error("'" + name + "' is a " + format + " file of version " +
                   std::to_string(version) + "; this build reads up to " +

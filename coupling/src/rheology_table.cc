@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
@@ -280,6 +281,22 @@ namespace cohflow::coupling
       g.write(name, std::vector<double>{e.mean, e.std, e.standard_error});
     }
 
+    /// Measured quantities that cannot be negative: a negative mean is
+    /// damage (q/p is a norm over a pressure; p, nu, Z, I, eta, the
+    /// fractions are positive by construction).
+    bool
+    is_non_negative(const std::string &name)
+    {
+      static const std::set<std::string> names = {"q_over_p",
+                                                  "p",
+                                                  "packing_fraction",
+                                                  "coordination",
+                                                  "floating_fraction",
+                                                  "inertial_number",
+                                                  "adhesion_index"};
+      return names.count(name) > 0;
+    }
+
     Estimate
     read_estimate(const hdf5::Group &g, const std::string &name)
     {
@@ -300,7 +317,28 @@ namespace cohflow::coupling
                    "measured)";
             throw hdf5::Error(out.str());
           }
+      if (is_non_negative(name) && v[0] < 0)
+        {
+          std::ostringstream out;
+          out << g.where() << "/" << name << ": mean " << v[0]
+              << " of a quantity that is >= 0 by definition";
+          throw hdf5::Error(out.str());
+        }
       return {v[0], v[1], v[2]};
+    }
+
+    /// A cell's status; a code outside CellStatus is damage, named with
+    /// the cell (status_from_int() knows neither file nor cell).
+    CellStatus
+    read_status(const hdf5::Group &g)
+    {
+      const long long code = g.int_attribute("status");
+      if (code < 0 || code > int(CellStatus::not_run))
+        throw hdf5::Error(g.where() + ": invalid cell status " +
+                          std::to_string(code) +
+                          " (0 ok, 1 not converged, 2 shear band, 3 failed, "
+                          "4 not run)");
+      return CellStatus(code);
     }
 
     void
@@ -335,9 +373,9 @@ namespace cohflow::coupling
       r.target_inertial_number = g.double_attribute("target_inertial_number");
       r.target_adhesion_index  = g.double_attribute("target_adhesion_index");
       r.seed                   = std::uint64_t(g.int_attribute("seed"));
-      r.status         = status_from_int(int(g.int_attribute("status")));
-      r.reason         = g.string_attribute("reason");
-      r.wall_seconds   = g.double_attribute("wall_seconds");
+      r.status                 = read_status(g);
+      r.reason                 = g.string_attribute("reason");
+      r.wall_seconds           = g.double_attribute("wall_seconds");
       r.cpu_seconds    = g.has_attribute("cpu_seconds") ? // since version 2
                         g.double_attribute("cpu_seconds") :
                            0.0;
@@ -448,12 +486,81 @@ namespace cohflow::coupling
         write_material(root.create_group("material"), *p.material);
     }
 
+    /// An axis's targets: I > 0, eta >= 0, finite (the grid's Patterns).
+    std::vector<double>
+    read_axis(const hdf5::Group &axes, const std::string &name, bool zero_ok)
+    {
+      auto values = axes.read_doubles(name);
+      for (const double x : values)
+        if (!(std::isfinite(x) && (zero_ok ? x >= 0 : x > 0)))
+          {
+            std::ostringstream out;
+            out << axes.where() << "/" << name << ": target " << x << " is not "
+                << (zero_ok ? ">= 0" : "> 0") << " and finite";
+            throw hdf5::Error(out.str());
+          }
+      return values;
+    }
+
+    /// /points is what the runs give (written together by write_points()):
+    /// a point that disagrees with them is damage, which the reader would
+    /// otherwise ignore, rebuilding the points from the runs.
+    void
+    check_points(const hdf5::File &file, const RheologyTable &t)
+    {
+      const auto        g      = file.open_group("points");
+      const std::size_t ni     = t.inertial_numbers().size();
+      const std::size_t nj     = t.adhesion_indices().size();
+      const auto        status = g.read_ints("status"),
+                 used          = g.read_ints("n_replicas_used"),
+                 samples       = g.read_ints("n_samples");
+      const auto disagree      = [&](const std::string &what, std::size_t k) {
+        std::ostringstream out;
+        out << g.where() << "/" << what << " at (I index " << k / nj
+            << ", eta index " << k % nj
+            << ") disagrees with the runs: the file is damaged";
+        return hdf5::Error(out.str());
+      };
+      for (const auto *v : {&status, &used, &samples})
+        if (v->size() != ni * nj)
+          throw hdf5::Error(g.where() + ": " + std::to_string(v->size()) +
+                            " points for a grid of " + std::to_string(ni * nj));
+      for (std::size_t k = 0; k < ni * nj; ++k)
+        {
+          const auto p = t.point(k / nj, k % nj);
+          if (status[k] != int(p.status))
+            throw disagree("status", k);
+          if (used[k] != int(p.n_replicas_used))
+            throw disagree("n_replicas_used", k);
+          if (samples[k] != int(p.n_samples))
+            throw disagree("n_samples", k);
+        }
+      for (const auto &name : measured_quantities())
+        {
+          const auto f    = g.open_group(name);
+          const auto mean = f.read_doubles("mean");
+          if (mean.size() != ni * nj)
+            throw disagree(name + "/mean", 0);
+          for (std::size_t k = 0; k < ni * nj; ++k)
+            {
+              const auto  &fields = t.point(k / nj, k % nj).fields;
+              const auto   it     = fields.find(name);
+              const double x      = it == fields.end() ? NAN : it->second.mean;
+              // Written from the same numbers: equal but for the last bits
+              // of a different summation order in another build.
+              if (std::isnan(x) != std::isnan(mean[k]) ||
+                  std::abs(x - mean[k]) > 1e-9 * std::abs(x))
+                throw disagree(name + "/mean", k);
+            }
+        }
+    }
+
     RheologyTable
     read_contents(const hdf5::File &file)
     {
       const auto    axes = file.open_group("axes");
-      RheologyTable t(axes.read_doubles("inertial_number"),
-                      axes.read_doubles("adhesion_index"),
+      RheologyTable t(read_axis(axes, "inertial_number", false),
+                      read_axis(axes, "adhesion_index", true),
                       std::size_t(file.int_attribute("n_replicas")));
       auto         &p       = t.provenance;
       p.campaign_parameters = file.string_attribute("campaign_parameters");
@@ -477,6 +584,7 @@ namespace cohflow::coupling
       });
       for (const auto &[order, run] : ordered)
         t.add_run(run);
+      check_points(file, t);
 
       const auto c = file.open_group("points").open_group("c_over_p");
       const auto m = c.read_doubles("mean"), s = c.read_doubles("std"),

@@ -2,6 +2,7 @@
 #include <coupling/rheology_table.h>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <scratch.h>
 #include <unistd.h>
 
@@ -185,13 +186,16 @@ TEST(RheologyTable, RefusesNegativeOrInfiniteSpreads)
     }
 }
 
-TEST(RheologyTable, RefusesMissingForeignCorruptAndTruncatedFiles)
+namespace
 {
-  const auto expect_refused = [](const fs::path &p, const std::string &what) {
+  /// read_table(@p p) is refused with @p what (and the file's name).
+  void
+  expect_refused(const fs::path &p, const std::string &what)
+  {
     try
       {
         read_table(p);
-        ADD_FAILURE() << "accepted " << p;
+        ADD_FAILURE() << "accepted " << p << " (" << what << ")";
       }
     catch (const TableError &e)
       {
@@ -199,7 +203,11 @@ TEST(RheologyTable, RefusesMissingForeignCorruptAndTruncatedFiles)
         EXPECT_NE(m.find(p.string()), std::string::npos) << m;
         EXPECT_NE(m.find(what), std::string::npos) << m;
       }
-  };
+  }
+} // namespace
+
+TEST(RheologyTable, RefusesMissingForeignCorruptAndTruncatedFiles)
+{
   expect_refused(scratch("missing.h5"), "does not exist");
 
   const fs::path garbage = scratch("garbage.h5");
@@ -291,4 +299,110 @@ TEST(RheologyTable, InfoNamesFitsAndProblemCells)
   EXPECT_NE(info.find("cell_i000_eta000_r000 (I = 0.01, eta = 0): 1.5, 1.25"),
             std::string::npos)
     << info;
+}
+
+namespace
+{
+  /// Overwrites element @p k of the double dataset @p dataset of @p file
+  /// (damage that keeps the file valid HDF5).
+  void
+  patch_double(const fs::path    &file,
+               const std::string &dataset,
+               std::size_t        k,
+               double             value)
+  {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
+    ASSERT_GE(d, 0) << dataset;
+    const hid_t         space = H5Dget_space(d);
+    std::vector<double> v(H5Sget_simple_extent_npoints(space));
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    v.at(k) = value;
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(space);
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+
+  /// Replaces the integer attribute @p name of group @p group.
+  void
+  patch_int_attribute(const fs::path    &file,
+                      const std::string &group,
+                      const std::string &name,
+                      long long          value)
+  {
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t g = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+    ASSERT_GE(g, 0) << group;
+    ASSERT_GE(H5Adelete(g, name.c_str()), 0) << group << " " << name;
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a     = H5Acreate2(
+      g, name.c_str(), H5T_NATIVE_LLONG, space, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(a, 0);
+    EXPECT_GE(H5Awrite(a, H5T_NATIVE_LLONG, &value), 0);
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Gclose(g);
+    H5Fclose(f);
+  }
+
+  /// A fresh copy of sample_table() on disk.
+  fs::path
+  written(const std::string &name)
+  {
+    const fs::path path = scratch(name);
+    write_table(path, sample_table());
+    return path;
+  }
+} // namespace
+
+TEST(RheologyTable, RefusesValuesNoTableCanHold)
+{
+  for (const long long version : {0LL, -3LL})
+    {
+      const auto path = written("version.h5");
+      patch_int_attribute(path, "/", "format_version", version);
+      expect_refused(path,
+                     "format version " + std::to_string(version) +
+                       " of cohflow rheology table, which does not exist");
+    }
+
+  auto path = written("negative_axis.h5");
+  patch_double(path, "/axes/inertial_number", 0, -0.01);
+  expect_refused(path, "/axes/inertial_number: target -0.01 is not > 0");
+  path = written("negative_eta.h5");
+  patch_double(path, "/axes/adhesion_index", 0, -1);
+  expect_refused(path, "/axes/adhesion_index: target -1 is not >= 0");
+
+  // A run's mean q/p below zero ([mean, std, standard error]).
+  path = written("negative_q_over_p.h5");
+  patch_double(path, "/runs/cell_i001_eta000_r001/q_over_p", 0, -0.3);
+  expect_refused(path,
+                 "cell_i001_eta000_r001/q_over_p: mean -0.3 of a quantity "
+                 "that is >= 0");
+
+  path = written("status.h5");
+  patch_int_attribute(path, "/runs/cell_i001_eta000_r001", "status", 42);
+  expect_refused(path, "cell_i001_eta000_r001: invalid cell status 42");
+}
+
+TEST(RheologyTable, RefusesPointsThatDisagreeWithTheRuns)
+{
+  // /points is derived from /runs; the reader rebuilt it from the runs and
+  // ignored damage there.
+  auto path = written("points_mean.h5");
+  patch_double(path, "/points/q_over_p/mean", 1, 0.77);
+  expect_refused(path,
+                 "/points/q_over_p/mean at (I index 0, eta index 1) disagrees "
+                 "with the runs");
+  // A point of a cell that was not run holds NaN: a number there too.
+  path = written("points_not_run.h5");
+  patch_double(path, "/points/packing_fraction/mean", 3, 0.5);
+  expect_refused(path,
+                 "/points/packing_fraction/mean at (I index 1, eta "
+                 "index 1) disagrees");
+  // The round trip itself passes the check.
+  EXPECT_NO_THROW(read_table(written("intact.h5")));
 }
