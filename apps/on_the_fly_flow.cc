@@ -2,6 +2,7 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <continuum/collective.h>
 #include <continuum/flow_solver.h>
 #include <coupling/campaign_cell.h>
 #include <coupling/json.h>
@@ -131,8 +132,12 @@ namespace cohflow::apps
         return;
       }
     table = settings.micro_cell.new_table(settings.micro_cell_text);
-    if (is_root())
-      coupling::write_table(table_file, table);
+    // Rank 0 writes; every rank learns whether it could (the others would
+    // go on into the solve's collectives without it).
+    continuum::all_ranks_or_none([&] {
+      if (is_root())
+        coupling::write_table(table_file, table);
+    });
     log() << "on the fly: new table " << table_file.string() << " ("
           << c.inertial_numbers.size() << " I x " << c.adhesion_indices.size()
           << " eta x " << c.replicas << " replicas, none run)" << std::endl;

@@ -65,11 +65,13 @@ namespace cohflow::apps
               {
                 return OnTheFlyCalibration(parameters, context).run();
               }
-            catch (const std::exception &e)
+            catch (const std::exception &e) // thrown on every rank
               {
-                std::cerr << "cohflow flow: on the fly: " << e.what()
-                          << std::endl;
-                return 2;
+                if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) ==
+                    0)
+                  std::cerr << "cohflow flow: on the fly: " << e.what()
+                            << std::endl;
+                return 1; // the run had started: parameters.prm is written
               }
           }
         // The solver writes the law's coverage (a table's) with the

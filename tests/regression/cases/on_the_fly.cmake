@@ -9,3 +9,9 @@ add_test(NAME regression.flow_on_the_fly_ranks
           "${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe")
 set_tests_properties(regression.flow_on_the_fly_ranks PROPERTIES
   LABELS "regression;mpi" PROCESSORS 2 TIMEOUT 300)
+# A new table that cannot be written stops every rank, the reason said
+# once (the first line of stderr, and the next is not cohflow's: mpirun's
+# own report follows).
+cohflow_regression(flow_on_the_fly_unwritable VERB flow RANKS 2 LABELS mpi
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_on_the_fly_unwritable.prm
+  EXPECT_FAILURE "^cohflow flow: on the fly: cannot create 'no/such/directory/table.h5': No such file or directory\n([^c]|$)")
