@@ -5,7 +5,9 @@
 #include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
 
+#include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "flow_parameters.h"
 #include "on_the_fly_flow.h"
@@ -15,6 +17,29 @@ namespace cohflow::apps
 {
   namespace
   {
+    /// Relative L2 distance from its reference above which a converged
+    /// solution is said to disagree with it. The shipped scenes and the
+    /// verification tests are within 1e-3 (docs/flow.md); an absurd
+    /// Regularization (1e6) converged 2e4 away and said only "converged".
+    constexpr double reference_disagreement = 1e-2;
+
+    /// The warning for a converged solution far from its reference, or "".
+    std::string
+    disagreement(const continuum::FlowSummary &s)
+    {
+      if (!s.reference_l2_error ||
+          !(*s.reference_l2_error > reference_disagreement))
+        return "";
+      std::ostringstream out;
+      out << "cohflow flow: warning: converged, but " << std::setprecision(3)
+          << *s.reference_l2_error << " (relative L2) from its reference ("
+          << s.reference << "), more than " << reference_disagreement
+          << ": the solution is not this flow's; check Nonlinear "
+             "solver/Regularization (epsilon = "
+          << s.epsilon << " 1/s) and the mesh";
+      return out.str();
+    }
+
     class FlowVerb : public Verb
     {
     public:
@@ -88,7 +113,11 @@ namespace cohflow::apps
                        "summary.txt, solution.pvd"
                     << std::endl;
         if (result.converged)
-          return 0;
+          {
+            if (const auto w = disagreement(result); root && !w.empty())
+              std::cerr << w << std::endl;
+            return 0;
+          }
         // Exit 1 says why, also under --quiet (the diagnosis names the
         // residual reached, a stagnation, a flow curve without a steady
         // flow).
