@@ -229,11 +229,13 @@ namespace cohflow::coupling
           throw OutputError("cannot create the lock file '" + lock.string() +
                             "': " + std::strerror(errno));
         }
-      const bool written =
-        ::write(fd, content.data(), content.size()) == ssize_t(content.size());
+      const ssize_t n = ::write(fd, content.data(), content.size());
+      // A short write without an error is a full disk.
+      const int reason = n < 0 ? errno : ENOSPC;
       ::close(fd);
-      if (!written)
-        throw OutputError("cannot write the lock file '" + lock.string() + "'");
+      if (n != ssize_t(content.size()))
+        throw OutputError("cannot write the lock file '" + lock.string() +
+                          "': " + std::strerror(reason));
       return true;
     }
 

@@ -251,3 +251,30 @@ TEST(DirectoryLock, TheLockFileIsNoResult)
   EXPECT_THROW(OutputDirectory(dir, ExistingResults::refuse), OutputError);
   fs::remove_all(dir);
 }
+
+TEST(OutputDirectory, AFailedWriteNamesTheTargetNotItsTemporary)
+{
+  // A writer reports the file it writes, the temporary one: the user knows
+  // the file by the name it was to have (a full disk in table plot said
+  // "cannot write 'DIR/.fig4_cohesion.gp.tmp.12314'").
+  const fs::path  dir = fresh_dir("target_name");
+  OutputDirectory out(dir, ExistingResults::refuse);
+  std::string     what;
+  try
+    {
+      write_atomically(out.file("t.bin"), [](const fs::path &temporary) {
+        write_file(temporary, "x");
+        throw WriteError("cannot write '" + temporary.string() +
+                         "': " + std::strerror(ENOSPC));
+      });
+    }
+  catch (const WriteError &e)
+    {
+      what = e.what();
+    }
+  EXPECT_EQ(what,
+            "cannot write '" + out.file("t.bin").string() +
+              "': " + std::strerror(ENOSPC));
+  EXPECT_TRUE(fs::is_empty(dir)); // the temporary is gone
+  fs::remove_all(dir);
+}
