@@ -10,6 +10,7 @@
 #include <dem/adhesion_rule.h>
 
 #include <fstream>
+#include <functional>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -158,9 +159,21 @@ namespace cohflow::apps
                });
     }
 
-    /// A .prm file that sets nothing would run every default (for
-    /// `shear`, an 8000-disk cell for hours) without a word: refused, as
-    /// an entry set twice is (deal.II silently takes the last).
+    /// A file that sets nothing would run every default (for `shear`, an
+    /// 8000-disk cell for hours) without a word: refused.
+    ParameterFileError
+    nothing_set(const std::filesystem::path &file, const std::string &verb)
+    {
+      return ParameterFileError(
+        "parameter file '" + file.string() +
+        "' sets no parameter (it is empty or only comments): refused "
+        "rather than running every default; `cohflow " +
+        verb + " --print-parameters > " + file.string() +
+        "` writes a complete one to start from");
+    }
+
+    /// A .prm file that sets nothing is refused (nothing_set()), as is
+    /// an entry set twice (deal.II silently takes the last).
     void
     refuse_empty_or_repeated_entries(const std::filesystem::path &file,
                                      const std::string           &verb)
@@ -183,12 +196,34 @@ namespace cohflow::apps
                            "); only the last would count: keep one");
                      });
       if (first_line.empty())
-        throw ParameterFileError(
-          "parameter file '" + file.string() +
-          "' sets no parameter (it is empty or only comments): refused "
-          "rather than running every default; `cohflow " +
-          verb + " --print-parameters > " + file.string() +
-          "` writes a complete one to start from");
+        throw nothing_set(file, verb);
+    }
+
+    /// The number of values a JSON parameter file sets (its leaves); 0
+    /// for one that is not valid JSON (deal.II's parser then says why).
+    std::size_t
+    n_json_values(const std::filesystem::path &file)
+    {
+      boost::property_tree::ptree tree;
+      try
+        {
+          boost::property_tree::read_json(file.string(), tree);
+        }
+      catch (const boost::property_tree::json_parser_error &)
+        {
+          return 0;
+        }
+      std::size_t                                              n = 0;
+      std::function<void(const boost::property_tree::ptree &)> count =
+        [&](const boost::property_tree::ptree &node) {
+          if (node.empty())
+            ++n;
+          for (const auto &child : node)
+            count(child.second);
+        };
+      for (const auto &child : tree)
+        count(child.second);
+      return n;
     }
   } // namespace
 
@@ -236,6 +271,8 @@ namespace cohflow::apps
                                "' does not exist or is not a file");
     if (file.extension() != ".json")
       refuse_empty_or_repeated_entries(file, verb);
+    else if (n_json_values(file) == 0 && !std::filesystem::is_empty(file))
+      throw nothing_set(file, verb); // an empty file is not JSON: below
     try
       {
         prm.parse_input(file.string(),

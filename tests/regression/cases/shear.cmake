@@ -24,6 +24,10 @@ cohflow_regression(shear_bad_diameters VERB shear
 cohflow_regression(shear_empty VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_empty.prm
   EXPECT_ERROR "shear_empty.prm' sets no parameter \\(it is empty or only comments\\): refused rather than running every default; `cohflow shear --print-parameters > ")
+# The same in deal.II's JSON format: {} ran every default.
+cohflow_regression(shear_empty_json VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_empty.json
+  EXPECT_ERROR "shear_empty.json' sets no parameter")
 cohflow_regression(shear_duplicate_entry VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_duplicate_entry.prm
   EXPECT_ERROR "shear_duplicate_entry.prm:5: parameter 'Sample/Seed' is set again \\(first at line 4\\)")
