@@ -23,6 +23,17 @@ endif()
 add_compile_options("$<$<AND:$<CONFIG:Release>,$<COMPILE_LANGUAGE:CXX>>:-O3>")
 add_compile_definitions("$<$<CONFIG:Release>:NDEBUG>")
 
+# AddressSanitizer and UndefinedBehaviorSanitizer on cohflow's own code:
+# every target built here compiles and links with them; deal.II, PETSc,
+# Trilinos, HDF5 and MPI are the system's prebuilt libraries, without.
+# DEVELOPERS.md says how to run the tests under them.
+option(COHFLOW_SANITIZE "Build cohflow's code with -fsanitize=address,undefined" OFF)
+if(COHFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
