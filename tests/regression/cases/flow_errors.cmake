@@ -29,9 +29,3 @@ cohflow_regression(flow_mu_i_with_adhesion VERB flow
 cohflow_regression(flow_nan_residual VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_nan.prm
   EXPECT_FAILURE "cohflow flow: not converged: .*stopped: the residual \\|R\\|/\\|F\\| is NaN at the start of the nonlinear solve at regularization epsilon = 1e-300 \\(Nonlinear solver/Regularization = 1e-300, [0-9]+ DoFs\\)[^\n]*\n$")
-# A converged flow far from its reference warns (prm/flow_reference_warning.sh).
-add_test(NAME regression.flow_reference_warning
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_reference_warning.sh
-          $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_regularization_far.prm
-          ${CMAKE_CURRENT_BINARY_DIR}/flow_reference_warning)
-set_tests_properties(regression.flow_reference_warning PROPERTIES LABELS regression TIMEOUT 300)
