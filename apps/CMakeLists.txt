@@ -11,3 +11,8 @@ target_link_libraries(cohflow_app cohflow_continuum CLI11::CLI11)
 add_executable(cohflow main.cc)
 deal_ii_setup_target(cohflow)
 target_link_libraries(cohflow cohflow_app)
+
+# The machine description of `cohflow bench` kernels names the flags.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
+target_compile_definitions(cohflow_app PRIVATE
+  "COHFLOW_BUILD_FLAGS=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}}\"")

@@ -4,6 +4,8 @@
 
 #include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
+#include <coupling/run_cost.h>
+#include <coupling/timing.h>
 
 #include <iostream>
 
@@ -29,6 +31,7 @@ namespace cohflow::apps
       {
         return {"summary.json",
                 "summary.txt",
+                "cost.json",
                 "coverage.json",
                 "profile.*",
                 "solution.pvd",
@@ -58,6 +61,26 @@ namespace cohflow::apps
 
       int
       run(const RunContext &context) override
+      {
+        const auto        start     = coupling::Clock::now();
+        const double      cpu_start = coupling::process_cpu_seconds();
+        const int         code      = solve(context);
+        coupling::RunCost cost;
+        cost.cpu_seconds = dealii::Utilities::MPI::sum(
+          coupling::process_cpu_seconds() - cpu_start, MPI_COMM_WORLD);
+        cost.wall_seconds = coupling::seconds_since(start);
+        cost.ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+        if (code != 2 &&
+            dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+          coupling::write_run_cost(context.output.file("cost.json"), cost);
+        return code;
+      }
+
+    private:
+      FlowParameters parameters;
+
+      int
+      solve(const RunContext &context)
       {
         if (parameters.rheology.model == "on the fly")
           {
@@ -95,9 +118,6 @@ namespace cohflow::apps
                     << std::endl;
         return 1;
       }
-
-    private:
-      FlowParameters parameters;
     };
   } // namespace
 

@@ -8,6 +8,7 @@
 #include <coupling/output_directory.h>
 #include <coupling/picture.h>
 #include <coupling/profile_plot.h>
+#include <coupling/run_cost.h>
 #include <coupling/shear_output.h>
 #include <coupling/shear_runner.h>
 #include <coupling/vtu.h>
@@ -65,9 +66,17 @@ namespace cohflow::apps
                output.resuming()},
               {[this](std::ostream &out) {
                  dem::binary::write(out, snapshot_times);
+                 dem::binary::write(out, preparation_seconds);
+                 dem::binary::write(out, preparation_cpu_seconds);
                },
                [this](std::istream &in) {
                  dem::binary::read(in, snapshot_times);
+                 // Checkpoints before cost.json existed end here: their
+                 // preparation cost is unknown, counted as 0.
+                 if (in.peek() == std::char_traits<char>::eof())
+                   return;
+                 dem::binary::read(in, preparation_seconds);
+                 dem::binary::read(in, preparation_cpu_seconds);
                }})
       {}
 
@@ -283,6 +292,17 @@ namespace cohflow::apps
         return p;
       }
 
+      /// Every session's, the preparation included.
+      coupling::RunCost
+      cost() const
+      {
+        coupling::RunCost c;
+        c.preparation_cpu_seconds = preparation_cpu_seconds;
+        c.cpu_seconds  = preparation_cpu_seconds + run.shear_cpu_seconds();
+        c.wall_seconds = preparation_seconds + run.shear_wall_seconds();
+        return c;
+      }
+
       void
       finish()
       {
@@ -298,6 +318,7 @@ namespace cohflow::apps
                                                                      prov));
         const std::string picture_problem = write_pictures(summary);
         write_run_log(summary, shear_seconds);
+        coupling::write_run_cost(output.file("cost.json"), cost());
         run.remove_checkpoint();
         if (!context.quiet)
           print_summary(summary, shear_seconds);
@@ -425,6 +446,7 @@ namespace cohflow::apps
       owned_files() const override
       {
         return {"summary.json",
+                "cost.json",
                 "shear.h5",
                 "run.log",
                 "checkpoint.bin",

@@ -13,6 +13,8 @@ namespace cohflow::apps
   make_dem_flow_verb();
   std::unique_ptr<Verb>
   make_verify_verb();
+  std::unique_ptr<Verb>
+  make_bench_verb();
 
   std::vector<std::unique_ptr<Verb>>
   make_verbs()
@@ -23,6 +25,7 @@ namespace cohflow::apps
     verbs.push_back(make_flow_verb());
     verbs.push_back(make_dem_flow_verb());
     verbs.push_back(make_verify_verb());
+    verbs.push_back(make_bench_verb());
     return verbs;
   }
 } // namespace cohflow::apps

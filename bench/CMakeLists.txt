@@ -7,6 +7,7 @@ foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(bench_${name} ${source})
   target_link_libraries(bench_${name} PRIVATE cohflow_coupling benchmark::benchmark)
+  target_compile_definitions(bench_${name} PRIVATE COHFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 
 # The end-to-end continuum study (design section 9) is a plain program, one

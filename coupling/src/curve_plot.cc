@@ -20,7 +20,7 @@ namespace cohflow::coupling
       out << std::setprecision(10);
       for (const auto &c : plot.curves)
         {
-          out << "# " << c.title << ": x y x_error y_error\n";
+          out << "# " << c.title << ": x y x_error y_error label\n";
           for (std::size_t k = 0; k < c.x.size(); ++k)
             {
               const double dx = k < c.x_error.size() ? c.x_error[k] : 0;
@@ -28,7 +28,8 @@ namespace cohflow::coupling
               if (std::isfinite(c.x[k]) && std::isfinite(c.y[k]))
                 out << c.x[k] << ' ' << c.y[k] << ' '
                     << (std::isfinite(dx) ? dx : 0) << ' '
-                    << (std::isfinite(dy) ? dy : 0) << '\n';
+                    << (std::isfinite(dy) ? dy : 0) << " \""
+                    << (k < c.labels.size() ? c.labels[k] : "") << "\"\n";
             }
           out << "\n\n";
         }
@@ -38,11 +39,11 @@ namespace cohflow::coupling
     /// A log axis over less than a decade has no tics to read: such data
     /// get a linear one.
     bool
-    spans_a_decade(const CurvePlot &plot)
+    spans_a_decade(const CurvePlot &plot, std::vector<double> PlotCurve::*axis)
     {
       double lo = std::numeric_limits<double>::infinity(), hi = 0;
       for (const auto &c : plot.curves)
-        for (const double x : c.x)
+        for (const double x : c.*axis)
           if (std::isfinite(x) && x > 0)
             {
               lo = std::min(lo, x);
@@ -76,9 +77,11 @@ namespace cohflow::coupling
           << "set output outfile\n"
           << "set title \"" << plot.title << "\"\n"
           << "set xlabel '" << plot.x_label << "'\nset ylabel '" << plot.y_label
-          << "'\nset grid\nset key top left\n";
-      if (plot.log_x && spans_a_decade(plot))
+          << "'\nset grid\nset key " << plot.key << "\n";
+      if (plot.log_x && spans_a_decade(plot, &PlotCurve::x))
         out << "set logscale x\n";
+      if (plot.log_y && spans_a_decade(plot, &PlotCurve::y))
+        out << "set logscale y\nset format y '%.0e'\n";
       if (plot.shaded_y)
         out << "set object 1 rect from graph 0, first " << plot.shaded_y->first
             << " to graph 1, first " << plot.shaded_y->second
@@ -94,7 +97,12 @@ namespace cohflow::coupling
       for (std::size_t k = 0; k < plot.curves.size(); ++k)
         out << (k ? ", \\\n     " : "") << "'" << data << "' index " << k << " "
             << style(plot.curves[k]) << " title \"" << plot.curves[k].title
-            << "\"";
+            << "\""
+            << (plot.curves[k].labels.empty() ?
+                  "" :
+                  ", \\\n     '" + data + "' index " + std::to_string(k) +
+                    " using 1:2:5 with labels left offset char 0.6,0.4 "
+                    "font ',8' tc 'gray20' notitle");
       out << "\n";
       return out.str();
     }

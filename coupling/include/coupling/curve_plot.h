@@ -21,6 +21,8 @@ namespace cohflow::coupling
     std::vector<double> x_error, y_error;
     bool                line   = true; ///< line; false: points
     std::string         colour = "blue";
+    /// A text label beside each point (e.g. its setting); empty: none.
+    std::vector<std::string> labels;
   };
 
   struct CurvePlot
@@ -34,6 +36,10 @@ namespace cohflow::coupling
     std::vector<double> y_marks;
     /// Log x axis (when the data span a decade; a linear one otherwise).
     bool log_x = false;
+    /// Log y axis (likewise).
+    bool log_y = false;
+    /// Where the key goes (gnuplot's words).
+    std::string key = "top left";
   };
 
   /// Writes <png stem>.dat and <png stem>.gp and renders @p png. Returns an

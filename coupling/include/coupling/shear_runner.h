@@ -150,6 +150,20 @@ namespace cohflow::coupling
     double
     session_cpu_seconds() const;
 
+    /// Wall and CPU seconds of the shearing so far, every session's (the
+    /// earlier ones up to their last checkpoint; not the preparation).
+    double
+    shear_wall_seconds() const
+    {
+      return earlier_wall + session_wall_seconds();
+    }
+
+    double
+    shear_cpu_seconds() const
+    {
+      return earlier_cpu + session_cpu_seconds();
+    }
+
   private:
     dem::ShearCellParameters parameters;
     dem::ShearCell           cell_;

@@ -25,4 +25,14 @@ namespace cohflow::coupling
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
   }
+
+  /// CPU time of the whole process, every thread (the continuum solver's
+  /// threaded assembly included).
+  inline double
+  process_cpu_seconds()
+  {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+  }
 } // namespace cohflow::coupling
