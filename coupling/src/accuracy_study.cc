@@ -166,14 +166,15 @@ namespace cohflow::coupling
           }
 
         CurvePlot plot;
-        plot.title                = study.title + ": " + study.quantities[q];
-        plot.x_label              = "CPU s";
-        plot.y_label              = study.reference == AccuracyStudy::reported ?
-                                      "error against the closed form" :
-                                      "relative error, sqrt(bias^2 + noise^2)";
-        plot.log_x                = true;
-        plot.log_y                = true;
-        plot.curves               = {best, all};
+        plot.title   = study.title + ": " + study.quantities[q];
+        plot.x_label = "CPU s";
+        plot.y_label = study.reference == AccuracyStudy::reported ?
+                         "error against the closed form" :
+                         "relative error, sqrt(bias^2 + noise^2)";
+        plot.log_x   = true;
+        plot.log_y   = true;
+        plot.key     = "bottom left"; // nothing is cheap and accurate
+        plot.curves  = {best, all};
         const std::string problem = write_curve_plot(
           directory / (stem + "_" + study.quantities[q] + ".png"), plot);
         if (!problem.empty())
