@@ -72,6 +72,13 @@ namespace cohflow::apps
                       "factor at its first value (list the most accurate "
                       "first); reported: the quantities are errors the runs "
                       "report (a flow against its closed-form reference)");
+    prm.declare_entry("Cost",
+                      "run",
+                      Patterns::Selection("run|run and calibration"),
+                      "run: the CPU time of each setting's run; run and "
+                      "calibration: plus that of the DEM cells behind a "
+                      "flow's rheology table (a study over tables: what "
+                      "the whole pipeline costs)");
     prm.leave_subsection();
   }
 
@@ -86,6 +93,7 @@ namespace cohflow::apps
     design                 = prm.get("Design");
     quantities             = list(prm.get("Quantities"));
     reported_errors        = prm.get("Reference") == "reported";
+    with_calibration_cost  = prm.get("Cost") == "run and calibration";
     const std::string file = prm.get("Scene");
     prm.leave_subsection();
     if (kind != "accuracy")
@@ -205,6 +213,15 @@ namespace cohflow::apps
 
   namespace
   {
+    /// A file's stem (a table's name), any other value as it is.
+    std::string
+    short_value(const std::string &value)
+    {
+      return value.find('/') == std::string::npos ?
+               value :
+               std::filesystem::path(value).stem().string();
+    }
+
     StudySetting
     setting_of(const BenchParameters &p, std::vector<std::size_t> values)
     {
@@ -212,7 +229,7 @@ namespace cohflow::apps
       for (std::size_t f = 0; f < p.factors.size(); ++f)
         if (s.value_of_factor[f] != 0 || p.study.design == "grid")
           s.label += (s.label.empty() ? "" : " ") + p.factors[f].label + "=" +
-                     p.factors[f].values[s.value_of_factor[f]];
+                     short_value(p.factors[f].values[s.value_of_factor[f]]);
       if (s.label.empty())
         s.label = "reference";
       for (const char c : s.label)

@@ -22,6 +22,8 @@ namespace cohflow::apps
     std::string              design = "one at a time"; ///< or grid
     std::vector<std::string> quantities;
     bool reported_errors = false; ///< the quantities are the runs' errors
+    /// The cost adds the DEM cells behind a flow's rheology table.
+    bool        with_calibration_cost = false;
     std::string title;
 
     static void

@@ -353,7 +353,10 @@ namespace cohflow::apps
                             {double(NAN), 0.0});
             return p;
           }
-        p.cpu_seconds = coupling::read_run_cost(dir / "cost.json").cpu_seconds;
+        const auto cost = coupling::read_run_cost(dir / "cost.json");
+        p.cpu_seconds   = cost.cpu_seconds;
+        if (parameters.study.with_calibration_cost)
+          p.cpu_seconds += cost.calibration_cpu_seconds;
         const std::string summary = read_text(summary_file);
         for (const auto &q : parameters.study.quantities)
           try

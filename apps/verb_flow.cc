@@ -4,6 +4,7 @@
 
 #include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
+#include <coupling/rheology_table.h>
 #include <coupling/run_cost.h>
 #include <coupling/timing.h>
 
@@ -70,6 +71,7 @@ namespace cohflow::apps
           coupling::process_cpu_seconds() - cpu_start, MPI_COMM_WORLD);
         cost.wall_seconds = coupling::seconds_since(start);
         cost.ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+        cost.calibration_cpu_seconds = calibration_cpu_seconds();
         if (code != 2 &&
             dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
           coupling::write_run_cost(context.output.file("cost.json"), cost);
@@ -78,6 +80,17 @@ namespace cohflow::apps
 
     private:
       FlowParameters parameters;
+
+      /// What the DEM cells behind the law's table cost (0: closed form).
+      double
+      calibration_cpu_seconds() const
+      {
+        const auto &model = parameters.rheology.model;
+        if (model.rfind("DEM table", 0) != 0)
+          return 0;
+        return coupling::total_cpu_seconds(
+          coupling::read_table(parameters.rheology.table.file));
+      }
 
       int
       solve(const RunContext &context)

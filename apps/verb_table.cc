@@ -20,6 +20,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -48,7 +49,36 @@ namespace cohflow::apps
       double      relative_error = 0.01;
       // fit
       coupling::CalibrationOptions fit;
+      // subsample: keep every k-th node of each axis (and the last)
+      std::size_t         I_every = 1, eta_every = 1;
+      std::vector<double> I_values, eta_values; // or these nodes
     };
+
+    /// The indices of @p axis to keep: the nodes at @p values if any
+    /// (each must be a node), else every @p k-th and the last.
+    std::vector<std::size_t>
+    kept_nodes(const std::vector<double> &axis,
+               const std::vector<double> &values,
+               std::size_t                k,
+               const std::string         &option)
+    {
+      if (values.empty())
+        return coupling::every_kth_node(axis.size(), k);
+      std::vector<std::size_t> kept;
+      for (const double v : values)
+        {
+          const auto at = std::find_if(axis.begin(), axis.end(), [v](double x) {
+            return std::abs(x - v) <= 1e-9 * std::max(1.0, std::abs(v));
+          });
+          if (at == axis.end())
+            throw coupling::OutputError(option + ": " + std::to_string(v) +
+                                        " is not a node of the table");
+          kept.push_back(at - axis.begin());
+        }
+      std::sort(kept.begin(), kept.end());
+      kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
+      return kept;
+    }
 
     /// Runs @p action on the table (rank 0 only); user errors -> 2.
     int
@@ -193,6 +223,28 @@ namespace cohflow::apps
       return 0;
     }
 
+    /// A calibration with fewer cells, from the cells the table has
+    /// (docs/accuracy.md, the pipeline study).
+    int
+    subsample(const TableOptions &o, const coupling::RheologyTable &t)
+    {
+      if (o.output.empty())
+        throw coupling::OutputError("subsample needs --output FILE.h5");
+      if (o.I_every < 1 || o.eta_every < 1)
+        throw coupling::OutputError("--I-every and --eta-every must be >= 1");
+      refuse_existing(o.output, o.force);
+      auto sub = coupling::sub_table(
+        t,
+        kept_nodes(t.inertial_numbers(), o.I_values, o.I_every, "--I-values"),
+        kept_nodes(
+          t.adhesion_indices(), o.eta_values, o.eta_every, "--eta-values"));
+      sub.provenance.material = table_material(t);
+      coupling::calibrate(sub, o.fit);
+      coupling::write_table(o.output, sub);
+      std::cout << coupling::table_info(sub);
+      return 0;
+    }
+
     int
     closed_form(const TableOptions &o)
     {
@@ -296,6 +348,29 @@ namespace cohflow::apps
     ft->callback([&exit_code] {
       exit_code = with_table(o, [](const coupling::RheologyTable &t) {
         return fit(o, t);
+      });
+    });
+
+    auto *sub = table->add_subcommand(
+      "subsample",
+      "keep every k-th I and eta node of a table (and each axis' last), "
+      "refit, and write it: what fewer DEM cells would have given");
+    sub->add_option("table", o.table, "rheology table (.h5)");
+    sub->add_option("-o,--output", o.output, "table to write (.h5)");
+    sub->add_option("--I-every", o.I_every, "keep every k-th I node");
+    sub->add_option("--eta-every", o.eta_every, "keep every k-th eta node");
+    sub->add_option("--I-values", o.I_values, "keep these I nodes instead")
+      ->delimiter(',');
+    sub
+      ->add_option("--eta-values", o.eta_values, "keep these eta nodes instead")
+      ->delimiter(',');
+    sub->add_flag("--include-not-converged",
+                  o.fit.include_not_converged,
+                  "also fit points flagged not converged");
+    sub->add_flag("--force", o.force, "overwrite an existing file");
+    sub->callback([&exit_code] {
+      exit_code = with_table(o, [](const coupling::RheologyTable &t) {
+        return subsample(o, t);
       });
     });
 

@@ -145,6 +145,18 @@ namespace cohflow::coupling
         const auto errors = study.errors(q);
         const auto cost   = costs(study);
         const auto front  = pareto_front(cost, totals(errors));
+        // An exact point (the reference itself, or a setting whose result
+        // equals it) has no place on a log axis: it is drawn at a third of
+        // the smallest nonzero error, labelled as exact.
+        double smallest = INFINITY;
+        for (const auto &e : errors)
+          if (e.total > 0)
+            smallest = std::min(smallest, e.total);
+        const auto shown = [&](double total) {
+          return total > 0               ? total :
+                 std::isfinite(smallest) ? smallest / 3 :
+                                           1e-16;
+        };
 
         PlotCurve all;
         all.title  = "runs (labelled by setting)";
@@ -153,8 +165,9 @@ namespace cohflow::coupling
         for (std::size_t i = 0; i < study.points.size(); ++i)
           {
             all.x.push_back(cost[i]);
-            all.y.push_back(errors[i].total);
-            all.labels.push_back(study.points[i].label);
+            all.y.push_back(shown(errors[i].total));
+            all.labels.push_back(study.points[i].label +
+                                 (errors[i].total == 0 ? " (error 0)" : ""));
           }
         PlotCurve best;
         best.title  = "Pareto front";
@@ -162,7 +175,7 @@ namespace cohflow::coupling
         for (const std::size_t i : front)
           {
             best.x.push_back(cost[i]);
-            best.y.push_back(errors[i].total);
+            best.y.push_back(shown(errors[i].total));
           }
 
         CurvePlot plot;

@@ -83,7 +83,7 @@ namespace cohflow::coupling
       if (plot.log_y && spans_a_decade(plot, &PlotCurve::y))
         out << "set logscale y\nset format y '%.0e'\n"
             // Points at the data's extremes stay off the border.
-            << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
+            << "set offsets graph 0.05, graph 0.2, graph 0.05, graph 0.05\n";
       if (plot.shaded_y)
         out << "set object 1 rect from graph 0, first " << plot.shaded_y->first
             << " to graph 1, first " << plot.shaded_y->second

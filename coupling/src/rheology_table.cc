@@ -628,4 +628,67 @@ namespace cohflow::coupling
             << "): " << to_string(r.status) << ": " << r.reason << "\n";
     return out.str();
   }
+
+
+  RheologyTable
+  sub_table(const RheologyTable            &table,
+            const std::vector<std::size_t> &i_keep,
+            const std::vector<std::size_t> &eta_keep)
+  {
+    const auto nodes = [](const std::vector<double>      &axis,
+                          const std::vector<std::size_t> &keep) {
+      std::vector<double> kept;
+      for (std::size_t k = 0; k < keep.size(); ++k)
+        {
+          if (keep[k] >= axis.size() || (k > 0 && keep[k] <= keep[k - 1]))
+            throw std::invalid_argument(
+              "sub_table: node indices must be increasing and inside the "
+              "axis");
+          kept.push_back(axis[keep[k]]);
+        }
+      return kept;
+    };
+    RheologyTable sub(nodes(table.inertial_numbers(), i_keep),
+                      nodes(table.adhesion_indices(), eta_keep),
+                      table.n_replicas());
+    sub.provenance      = table.provenance;
+    const auto position = [](const std::vector<std::size_t> &keep,
+                             std::size_t                     index) {
+      return std::size_t(std::find(keep.begin(), keep.end(), index) -
+                         keep.begin());
+    };
+    for (RunRecord run : table.runs())
+      {
+        const std::size_t i   = position(i_keep, run.key.i_index);
+        const std::size_t eta = position(eta_keep, run.key.eta_index);
+        if (i == i_keep.size() || eta == eta_keep.size())
+          continue;
+        run.key.i_index   = i;
+        run.key.eta_index = eta;
+        sub.add_run(run);
+      }
+    return sub;
+  }
+
+
+  std::vector<std::size_t>
+  every_kth_node(std::size_t n, std::size_t k)
+  {
+    std::vector<std::size_t> kept;
+    for (std::size_t i = 0; i < n; i += std::max<std::size_t>(k, 1))
+      kept.push_back(i);
+    if (n > 0 && kept.back() != n - 1)
+      kept.push_back(n - 1);
+    return kept;
+  }
+
+
+  double
+  total_cpu_seconds(const RheologyTable &table)
+  {
+    double cpu = 0;
+    for (const auto &run : table.runs())
+      cpu += run.cpu_seconds;
+    return cpu;
+  }
 } // namespace cohflow::coupling

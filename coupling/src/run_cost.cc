@@ -17,6 +17,8 @@ namespace cohflow::coupling
         << "  \"wall_seconds\": " << json::number(cost.wall_seconds) << ",\n"
         << "  \"preparation_cpu_seconds\": "
         << json::number(cost.preparation_cpu_seconds) << ",\n"
+        << "  \"calibration_cpu_seconds\": "
+        << json::number(cost.calibration_cpu_seconds) << ",\n"
         << "  \"ranks\": " << cost.ranks << "\n}\n";
     write_text_atomically(file, out.str());
   }
@@ -37,6 +39,10 @@ namespace cohflow::coupling
         c.wall_seconds = json::find_number(text.str(), "wall_seconds");
         c.preparation_cpu_seconds =
           json::find_number(text.str(), "preparation_cpu_seconds");
+        // Since the pipeline studies; older files had no calibration.
+        if (text.str().find("\"calibration_cpu_seconds\"") != std::string::npos)
+          c.calibration_cpu_seconds =
+            json::find_number(text.str(), "calibration_cpu_seconds");
         c.ranks = unsigned(json::find_number(text.str(), "ranks"));
         return c;
       }

@@ -292,3 +292,36 @@ TEST(RheologyTable, InfoNamesFitsAndProblemCells)
             std::string::npos)
     << info;
 }
+
+TEST(RheologyTable, SubTableKeepsTheChosenNodesCellsAndCost)
+{
+  const RheologyTable t = sample_table();
+  // Keep I = 0.1 only, both eta: the cells (1, *, *) become (0, *, *),
+  // with their values and seeds; fits and c/p are not carried over.
+  const RheologyTable sub = sub_table(t, {1}, {0, 1});
+  EXPECT_EQ(sub.inertial_numbers(), std::vector<double>{0.1});
+  EXPECT_EQ(sub.adhesion_indices(), (std::vector<double>{0, 10}));
+  ASSERT_EQ(sub.runs().size(), 3u);
+  for (const auto &r : sub.runs())
+    {
+      EXPECT_EQ(r.key.i_index, 0u);
+      EXPECT_DOUBLE_EQ(r.target_inertial_number, 0.02); // cell (1, ...)
+    }
+  EXPECT_EQ(sub.point(0, 0).status, t.point(1, 0).status);
+  EXPECT_DOUBLE_EQ(sub.point(0, 0).fields.at("q_over_p").mean,
+                   t.point(1, 0).fields.at("q_over_p").mean);
+  EXPECT_TRUE(sub.fits().empty());
+  EXPECT_EQ(sub.provenance.base_seed, t.provenance.base_seed);
+  EXPECT_DOUBLE_EQ(total_cpu_seconds(t), 7 * 1.25);
+  EXPECT_DOUBLE_EQ(total_cpu_seconds(sub), 3 * 1.25);
+  EXPECT_THROW(sub_table(t, {1, 0}, {0}), std::invalid_argument);
+  EXPECT_THROW(sub_table(t, {2}, {0}), std::invalid_argument);
+}
+
+TEST(RheologyTable, EveryKthNodeKeepsBothEnds)
+{
+  EXPECT_EQ(every_kth_node(6, 2), (std::vector<std::size_t>{0, 2, 4, 5}));
+  EXPECT_EQ(every_kth_node(5, 2), (std::vector<std::size_t>{0, 2, 4}));
+  EXPECT_EQ(every_kth_node(3, 1), (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(every_kth_node(4, 10), (std::vector<std::size_t>{0, 3}));
+}

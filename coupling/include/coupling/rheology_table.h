@@ -250,6 +250,25 @@ namespace cohflow::coupling
     std::vector<FitSummary> fit_list;
   };
 
+  /// The cells of @p table at its I nodes @p i_keep and eta nodes
+  /// @p eta_keep (increasing indices into its axes), on the smaller grid,
+  /// with its provenance but without fits or c/p (calibrate() it again):
+  /// what a calibration with fewer cells would have measured. Throws
+  /// std::invalid_argument for an index outside an axis or out of order.
+  RheologyTable
+  sub_table(const RheologyTable            &table,
+            const std::vector<std::size_t> &i_keep,
+            const std::vector<std::size_t> &eta_keep);
+
+  /// Every @p k-th of @p n nodes from the first, the last always kept (so
+  /// that the sub-table covers the same range).
+  std::vector<std::size_t>
+  every_kth_node(std::size_t n, std::size_t k);
+
+  /// CPU seconds of every cell of @p table (of the threads that ran them).
+  double
+  total_cpu_seconds(const RheologyTable &table);
+
   /// Format tag of the file ("format" root attribute) and its version.
   inline constexpr const char *table_format         = "cohflow rheology table";
   inline constexpr long long   table_format_version = 2;

@@ -18,7 +18,10 @@ namespace cohflow::coupling
     double wall_seconds = 0;
     /// CPU seconds of the preparation alone (sample generation and
     /// compaction of a shear cell; 0 where there is none).
-    double       preparation_cpu_seconds = 0;
+    double preparation_cpu_seconds = 0;
+    /// CPU seconds of the DEM cells behind the run's rheology table (0
+    /// for a closed-form law): what the calibration it stands on cost.
+    double       calibration_cpu_seconds = 0;
     unsigned int ranks                   = 1;
   };
 

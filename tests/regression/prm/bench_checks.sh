@@ -8,6 +8,8 @@
 #      the study's tables gone, --resume reruns that point only;
 #   3. a flow study: the Bagnold plane's error falls with the mesh (order
 #      2 in L2: a factor > 3 per refinement);
+#   3b. `table subsample` and the calibration cost a flow on a table
+#      reports;
 #   4. a kernels study: the benchmark's line and the machine description;
 #   5. a bad factor entry and a bad value are refused before any run,
 #      naming the study file and the factor.
@@ -56,6 +58,22 @@ awk -F, '/^"r=/ { e[++n] = $9 } END {
   if (n != 3) { print n " settings"; exit 1 }
   for (k = 2; k <= n; ++k) if (!(e[k - 1] > 3 * e[k])) { print "error " e[k - 1] " -> " e[k]; exit 1 } }' \
   "$out/flow/study.csv" || fail "the Bagnold error does not fall at order 2"
+
+# 3b. A flow on a DEM table counts the table's cells in cost.json; a
+#     sub-sampled table (fewer I nodes) has fewer cells and costs less.
+"$cohflow" table subsample data/rheology/paper_np1000_history/table.h5 \
+  --I-values 0.01,0.03,0.1,0.2,0.35 --include-not-converged \
+  --output "$out/cells20.h5" > "$out/subsample.log" 2>&1 || fail "table subsample: $(cat "$out/subsample.log")"
+grep -q 'grid: 5 I x 4 eta x 1 replicas = 20 cells; 20 run' "$out/subsample.log" ||
+  fail "the sub-sampled table: $(head -3 "$out/subsample.log")"
+"$cohflow" table subsample data/rheology/paper_np1000_history/table.h5 \
+  --I-values 0.004 --output "$out/none.h5" > /dev/null 2>&1
+[ $? -eq 2 ] || fail "a value that is not a node was not refused"
+"$cohflow" flow data/scenes/inclined_plane_dem.prm --output "$out/dem_flow" --quiet ||
+  fail "the README scene failed"
+full=$(sed -n 's/.*"calibration_cpu_seconds": \([0-9.e+]*\).*/\1/p' "$out/dem_flow/cost.json")
+awk -v c="$full" 'BEGIN { exit !(c > 17000 && c < 17400) }' ||
+  fail "calibration CPU $full is not the shipped table's 17182 s"
 
 # 4.
 "$cohflow" bench $prm/bench_kernels_tiny.prm --output "$out/kernels" --quiet ||
