@@ -15,6 +15,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -69,6 +70,26 @@ namespace cohflow::apps
       const std::string rest = summary.substr(nested);
       return {coupling::json::find_number(rest, "mean"),
               coupling::json::find_number(rest, "standard_error")};
+    }
+
+    /// Why a run's summary is not to be trusted, "" if it is: a flow that
+    /// did not converge, a shear cell that banded or reached no steady
+    /// state.
+    std::string
+    untrusted(const std::string &summary)
+    {
+      std::vector<std::string> why;
+      for (const auto &[key, value, reason] :
+           std::vector<std::array<std::string, 3>>{
+             {"converged", "false", "not converged"},
+             {"shear_band", "true", "shear band"},
+             {"steady_state_reached", "false", "no steady state"}})
+        if (summary.find("\"" + key + "\": " + value) != std::string::npos)
+          why.push_back(reason);
+      std::string flag;
+      for (const auto &w : why)
+        flag += (flag.empty() ? "" : ", ") + w;
+      return flag;
     }
 
     /// A setting of the study, with the scene's parameter text at it.
@@ -358,6 +379,7 @@ namespace cohflow::apps
         if (parameters.study.with_calibration_cost)
           p.cpu_seconds += cost.calibration_cpu_seconds;
         const std::string summary = read_text(summary_file);
+        p.flag                    = untrusted(summary);
         for (const auto &q : parameters.study.quantities)
           try
             {
@@ -420,7 +442,7 @@ namespace cohflow::apps
                     << std::setw(9) << errors[i].total << " (" << errors[i].bias
                     << ", " << errors[i].noise << ")"
                     << (errors[i].resolved ? "" : " [bias within noise]")
-                    << "\n";
+                    << (p.flag.empty() ? "" : " [" + p.flag + "]") << "\n";
               }
           }
         return out.str();

@@ -83,12 +83,14 @@ namespace cohflow::coupling
       return c;
     }
 
+    /// The errors the front is made of: a flagged point's is unknown.
     std::vector<double>
-    totals(const std::vector<PointError> &errors)
+    front_errors(const AccuracyStudy           &study,
+                 const std::vector<PointError> &errors)
     {
       std::vector<double> t;
-      for (const auto &e : errors)
-        t.push_back(e.total);
+      for (std::size_t i = 0; i < errors.size(); ++i)
+        t.push_back(study.points[i].flag.empty() ? errors[i].total : NAN);
       return t;
     }
 
@@ -112,11 +114,12 @@ namespace cohflow::coupling
                 study.points[study.reference].label +
                 "'; total = sqrt(bias^2 + noise^2)")
         << "\nsetting,cpu_seconds,quantity,value,standard_error,bias,noise,"
-           "reference_noise,total_error,resolved,on_front\n";
+           "reference_noise,total_error,resolved,on_front,flag\n";
     for (std::size_t q = 0; q < study.quantities.size(); ++q)
       {
         const auto errors = study.errors(q);
-        const auto front  = pareto_front(costs(study), totals(errors));
+        const auto front =
+          pareto_front(costs(study), front_errors(study, errors));
         for (std::size_t i = 0; i < study.points.size(); ++i)
           {
             const auto &p = study.points[i];
@@ -127,7 +130,7 @@ namespace cohflow::coupling
                 << ',' << e.reference_noise << ',' << e.total << ','
                 << (e.resolved ? "yes" : "no") << ','
                 << (std::count(front.begin(), front.end(), i) ? "yes" : "no")
-                << '\n';
+                << ',' << quoted_csv(p.flag) << '\n';
           }
       }
     return out.str();
@@ -144,7 +147,7 @@ namespace cohflow::coupling
       {
         const auto errors = study.errors(q);
         const auto cost   = costs(study);
-        const auto front  = pareto_front(cost, totals(errors));
+        const auto front  = pareto_front(cost, front_errors(study, errors));
         // An exact point (the reference itself, or a setting whose result
         // equals it) has no place on a log axis: it is drawn at a third of
         // the smallest nonzero error, labelled as exact.
@@ -162,8 +165,20 @@ namespace cohflow::coupling
         all.title  = "runs (labelled by setting)";
         all.line   = false;
         all.colour = "blue";
+        PlotCurve flagged;
+        flagged.title  = "flagged (shear band, not converged, ...)";
+        flagged.line   = false;
+        flagged.colour = "gray50";
         for (std::size_t i = 0; i < study.points.size(); ++i)
           {
+            if (!study.points[i].flag.empty())
+              {
+                flagged.x.push_back(cost[i]);
+                flagged.y.push_back(shown(errors[i].total));
+                flagged.labels.push_back(study.points[i].label + " (" +
+                                         study.points[i].flag + ")");
+                continue;
+              }
             all.x.push_back(cost[i]);
             all.y.push_back(shown(errors[i].total));
             all.labels.push_back(study.points[i].label +
@@ -188,6 +203,8 @@ namespace cohflow::coupling
         plot.log_y   = true;
         plot.key     = "bottom left"; // nothing is cheap and accurate
         plot.curves  = {best, all};
+        if (!flagged.x.empty())
+          plot.curves.push_back(flagged);
         const std::string problem = write_curve_plot(
           directory / (stem + "_" + study.quantities[q] + ".png"), plot);
         if (!problem.empty())

@@ -56,7 +56,7 @@ namespace
     std::istringstream lines(csv);
     int                on_front = 0;
     for (std::string line; std::getline(lines, line);)
-      if (line.size() > 4 && line.substr(line.size() - 4) == ",yes")
+      if (line.find(",yes,\"\"") != std::string::npos)
         ++on_front;
     EXPECT_EQ(on_front, 3);
     EXPECT_NE(csv.find("relative to the reference point 'reference'"),
@@ -64,5 +64,32 @@ namespace
 
     study.reference = AccuracyStudy::reported;
     EXPECT_NEAR(study.errors(0)[1].total, 0.52, 1e-12);
+  }
+} // namespace
+
+namespace
+{
+  TEST(AccuracyStudy, AFlaggedPointIsReportedButNeverOnTheFront)
+  {
+    AccuracyStudy study;
+    study.quantities = {"q_over_p"};
+    study.reference  = 0;
+    // The banded setting is cheaper and closer than the other: it would
+    // be on the front, but its q/p is not a homogeneous flow's.
+    study.points          = {{"reference", 100, {{0.5, 0.005}}, ""},
+                             {"Np=250", 1, {{0.501, 0.001}}, "shear band"},
+                             {"h=4", 5, {{0.6, 0.01}}, ""}};
+    const std::string csv = accuracy_csv(study);
+    EXPECT_NE(csv.find("\"Np=250\",1,q_over_p,0.501,0.001,0.002,0.002,0.01,"),
+              std::string::npos)
+      << csv;
+    EXPECT_NE(csv.find(",no,no,\"shear band\""), std::string::npos) << csv;
+    EXPECT_NE(csv.find("\"h=4\",5,"), std::string::npos);
+    std::istringstream lines(csv);
+    int                on_front = 0;
+    for (std::string line; std::getline(lines, line);)
+      if (line.find(",yes,\"") != std::string::npos)
+        ++on_front;
+    EXPECT_EQ(on_front, 2); // h=4 and the reference
   }
 } // namespace

@@ -54,6 +54,10 @@ namespace cohflow::coupling
     std::string                label; ///< its setting, e.g. "h=5e-3 tol=1e-4"
     double                     cpu_seconds = 0;
     std::vector<MeasuredValue> values; ///< one per study quantity
+    /// Why the run's result is not to be trusted (a shear band, no steady
+    /// state, a solve that did not converge); empty: none. A flagged point
+    /// is reported and drawn but never on the front.
+    std::string flag;
   };
 
   struct AccuracyStudy
@@ -73,7 +77,7 @@ namespace cohflow::coupling
 
   /// One row per point and quantity: the setting, CPU s, the value, its
   /// standard error, bias, noise, reference noise, total error, resolved,
-  /// on the front. '#' lines say what the reference is.
+  /// on the front, flag. '#' lines say what the reference is.
   std::string
   accuracy_csv(const AccuracyStudy &study);
 

@@ -8,7 +8,7 @@ set grid
 set key bottom left
 set logscale y
 set format y '%.0e'
-set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05
+set offsets graph 0.05, graph 0.2, graph 0.05, graph 0.05
 plot 'study_flux.dat' index 0 using 1:2 with lines lw 2 lc 'red' title "Pareto front", \
      'study_flux.dat' index 1 using 1:2 with points pt 7 ps 0.6 lc 'blue' title "runs (labelled by setting)", \
      'study_flux.dat' index 1 using 1:2:5 with labels left offset char 0.6,0.4 font ',8' tc 'gray20' notitle
