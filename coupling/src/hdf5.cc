@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <limits>
 #include <utility>
 
 namespace cohflow::coupling::hdf5
@@ -254,6 +255,14 @@ namespace cohflow::coupling::hdf5
       const Handle type(H5Dget_type(set.id()), H5Tclose);
       if (H5Tget_class(type.id()) != expected_class)
         fail("dataset '" + name + "' has the wrong element type");
+      // A damaged shape can claim more elements than the file holds
+      // (gigabytes from a flipped byte): the tables are written
+      // uncompressed, so their data occupy at least n elements of storage.
+      const hsize_t stored = H5Dget_storage_size(set.id());
+      if (n > 0 && (n > stored || stored / n < H5Tget_size(type.id())))
+        fail("dataset '" + name + "' claims " + std::to_string(n) +
+             " elements but stores " + std::to_string(stored) +
+             " bytes (corrupt)");
       std::vector<T> values(n);
       if (n > 0 && H5Dread(set.id(),
                            memory_type,
@@ -265,12 +274,18 @@ namespace cohflow::coupling::hdf5
       return values;
     }
 
+    /// The product of @p dims, or the largest size_t if it overflows (a
+    /// damaged shape; read_dataset() then refuses it).
     std::size_t
     n_elements(const std::vector<std::size_t> &dims)
     {
       std::size_t n = 1;
       for (const auto d : dims)
-        n *= d;
+        {
+          if (d != 0 && n > std::numeric_limits<std::size_t>::max() / d)
+            return std::numeric_limits<std::size_t>::max();
+          n *= d;
+        }
       return n;
     }
   } // namespace

@@ -430,17 +430,18 @@ namespace cohflow::dem
     const bool v1 =
       binary::expect_tag_among(in, {checkpoint_tag, checkpoint_tag_v1}) == 1;
     const Fields saved = read_fields(in), now = physics_fields(parameters_);
-    for (const auto &[name, value] : now)
+    // (no structured binding: C++17 lambdas cannot capture one)
+    for (const auto &field : now)
       {
         const auto it =
           std::find_if(saved.begin(), saved.end(), [&](const auto &f) {
-            return f.first == name;
+            return f.first == field.first;
           });
-        if (it == saved.end() || it->second != value)
+        if (it == saved.end() || it->second != field.second)
           throw std::runtime_error(
-            "checkpoint was written with a different " + name + " (" +
+            "checkpoint was written with a different " + field.first + " (" +
             (it == saved.end() ? std::string("absent") : it->second) +
-            ", this run " + value + ")");
+            ", this run " + field.second + ")");
       }
     std::string rng_text;
     binary::read(in, rng_text);

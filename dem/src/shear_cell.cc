@@ -375,8 +375,11 @@ namespace cohflow::dem
       const Fields current  = physics_fields(now);
       for (std::size_t f = 0; f < current.size(); ++f)
         {
-          const auto &[name, value] = current[f];
-          const auto it =
+          // (references, not a structured binding: C++17 lambdas cannot
+          // capture one)
+          const std::string &name  = current[f].first;
+          const std::string &value = current[f].second;
+          const auto         it =
             std::find_if(saved.begin(), saved.end(), [&](const auto &s) {
               return s.first == name;
             });
