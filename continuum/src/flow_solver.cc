@@ -1022,20 +1022,45 @@ namespace cohflow::continuum
   void
   FlowSolver::Implementation::diagnose_result()
   {
-    const double tolerance = problem.solver.tolerance;
+    const double      tolerance = problem.solver.tolerance;
+    const std::string r         = format_number(summary.final_residual);
+    const std::string floor     = format_number(summary.roundoff_floor);
     if (!summary.converged)
+      {
+        summary.diagnosis +=
+          "Newton did not reach |R|/|F| <= " + format_number(tolerance) +
+          " (reached " + r;
+        if (summary.roundoff_floor > 0)
+          summary.diagnosis +=
+            ", " +
+            format_number(summary.final_residual / summary.roundoff_floor) +
+            " times its round-off floor " + floor +
+            (summary.final_residual > summary.roundoff_bound ?
+               " and above the floor's worst case " +
+                 format_number(summary.roundoff_bound) +
+                 ": not a round-off limit" :
+               ", within its worst case " +
+                 format_number(summary.roundoff_bound) +
+                 " but still falling when the steps ran out");
+        summary.diagnosis += "). ";
+      }
+    else if (summary.convergence_test == "round-off floor")
       summary.diagnosis +=
-        "Newton did not reach |R|/|F| <= " + format_number(tolerance) +
-        " (reached " + format_number(summary.final_residual) + "). ";
-    else if (summary.converged_at_roundoff_floor)
-      summary.diagnosis +=
-        "converged to the round-off floor (" +
-        format_number(summary.roundoff_floor) +
-        "): |R|/|F| = " + format_number(summary.final_residual) +
+        "converged to the round-off floor (" + floor + "): |R|/|F| = " + r +
         " is above the tolerance " + format_number(tolerance) +
         " but within a factor 2 of the residual that the exact discrete "
         "solution has once rounded to doubles, which no iteration can "
         "reduce. ";
+    else if (summary.converged_at_roundoff_floor)
+      summary.diagnosis +=
+        "converged to the round-off floor (" + floor + ", worst case " +
+        format_number(summary.roundoff_bound) + "): |R|/|F| = " + r +
+        " is above the tolerance " + format_number(tolerance) +
+        " and stopped decreasing (" +
+        summary.convergence_test.substr(summary.convergence_test.find(": ") +
+                                        2) +
+        ") below the worst-case rounding of the residual's own evaluation, "
+        "where no iteration can reduce it. ";
     if (!summary.flowing)
       summary.diagnosis += "no flow: the stress is below the yield stress "
                            "through the whole layer (plug thicker than the "

@@ -80,6 +80,8 @@ namespace cohflow::continuum
       {"linear_iterations", count(linear_iterations)},
       {"final_residual", json_number(final_residual)},
       {"roundoff_floor", json_number(roundoff_floor)},
+      {"roundoff_bound", json_number(roundoff_bound)},
+      {"convergence_test", quoted(convergence_test)},
       {"ic_clamped_points", count(ic_clamped_points)},
       {"nonlinear_solve_time", json_number(nonlinear_solve_time)},
       {"linear_solve_time", json_number(linear_solve_time)},

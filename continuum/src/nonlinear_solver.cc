@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "reporting.h"
 
@@ -60,6 +61,22 @@ namespace cohflow::continuum
       const double                   tolerance;
       double                         eta = eta_max;
     };
+
+    // Whether the last 10 steps of @p trail (|R|/|F| from the stage's
+    // start on) reduced it by less than a factor 2: Newton near a solution
+    // gains far more than that per step, iterates that wander at a
+    // round-off floor do not. Used only with the round-off bound: far from
+    // it, slow phases with such windows do converge (the default plane's
+    // final mesh at epsilon = 1e-7: |R|/|F| 0.09 -> 3.3 over 10 steps, then
+    // converged in 8 more; giving such attempts up for the continuation
+    // ladder was tried and cost more steps than it saved).
+    bool
+    no_progress(const std::vector<double> &trail)
+    {
+      constexpr std::size_t window = 10;
+      return trail.size() > window &&
+             !(trail.back() <= 0.5 * trail[trail.size() - 1 - window]);
+    }
   } // namespace
 
   NonlinearSolver::NonlinearSolver(const NonlinearSolverSettings &settings,
@@ -214,10 +231,11 @@ namespace cohflow::continuum
     const unsigned int max_steps = picard_steps + max_newton_steps;
     ForcingTerms       forcing_terms(settings, tolerance);
     double             r_previous = r, last_lambda = 1;
-    unsigned int       newton  = 0;
-    stagnated                  = false;
-    at_roundoff_floor          = false;
-    log.summary.roundoff_floor = 0; // of this mesh and stage only
+    unsigned int       newton = 0;
+    stagnated                 = false;
+    at_roundoff_floor         = false;
+    floor                     = {}; // of this mesh and stage only
+    std::vector<double> trail{r};   // |R|/|F| after each step of the stage
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
       {
         const auto    mode = mode_of(k);
@@ -244,7 +262,12 @@ namespace cohflow::continuum
           amg_stale = true;
         const auto r_trial = take_step(mode, mode_of(k + 1), forcing, r, step);
         if (!r_trial)
-          break;
+          {
+            if (stalled_within_roundoff_bound(
+                  r, "no Newton or Picard direction reduces it"))
+              stagnated = false;
+            break;
+          }
         stop_if_not_finite(*r_trial,
                            "after " + step.kind + " step " +
                              std::to_string(k + 1));
@@ -264,13 +287,24 @@ namespace cohflow::continuum
                                            std::to_string(step.safeguarded) :
                                          "")
                   << std::endl;
+        trail.push_back(r);
+        if (r > tolerance && no_progress(trail) &&
+            stalled_within_roundoff_bound(
+              r, "it fell by less than a factor 2 in 10 steps"))
+          break;
       }
     // Reported at the final state when its matrix is at hand.
     if (matrix_ready && !at_roundoff_floor)
-      log.summary.roundoff_floor = roundoff_floor();
+      floor = roundoff_floor();
+    log.summary.roundoff_floor               = floor.expected;
+    log.summary.roundoff_bound               = floor.bound;
     log.summary.newton_iterations_last_stage = newton;
     log.summary.final_residual               = r;
     log.summary.converged_at_roundoff_floor  = at_roundoff_floor;
+    if (r <= tolerance)
+      log.summary.convergence_test = "tolerance";
+    else if (!at_roundoff_floor)
+      log.summary.convergence_test.clear();
     ++log.summary.continuation_stages;
     return r <= tolerance || at_roundoff_floor;
   }
@@ -297,12 +331,42 @@ namespace cohflow::continuum
   NonlinearSolver::reached_roundoff_floor(const double r)
   {
     constexpr double roundoff_margin = 2;
-    log.summary.roundoff_floor       = roundoff_floor();
-    if (!(r <= roundoff_margin * log.summary.roundoff_floor))
+    floor                            = roundoff_floor();
+    if (!(r <= roundoff_margin * floor.expected))
       return false;
     log.pcout << "    |R|/|F| = " << r << " has reached the round-off floor "
-              << log.summary.roundoff_floor << ": converged" << std::endl;
-    at_roundoff_floor = true;
+              << floor.expected << ": converged" << std::endl;
+    at_roundoff_floor            = true;
+    log.summary.convergence_test = "round-off floor";
+    return true;
+  }
+
+  // The second test, for a floor the expected value underestimates: the
+  // residual has stopped falling (@p how) and lies within the worst case of
+  // rounding, floor.bound. The expected floor is an RMS over independent
+  // roundings of U; the evaluated residual also carries the assembly's own
+  // rounding, whose terms are the same products K_ij U_j, summed with
+  // cancellation (|R_i| << sum_j |K_ij U_j| at a solution). The bound, u
+  // ||(sum_j |K_ij U_j|)_i|| / ||F||, is what a residual evaluation
+  // conditioned like the tangent can be trusted to: below it the iterate's
+  // residual is rounding whatever its value, and stagnation there is the
+  // floor (measured: 2.1-9 times the expected floor for Q2 rows of 25
+  // entries, sqrt(3 * 25) = 8.7 at most for uniform rounding). Stagnation
+  // above the bound is not a round-off limit and stays a failure.
+  bool
+  NonlinearSolver::stalled_within_roundoff_bound(const double r,
+                                                 const char  *how)
+  {
+    if (!(floor.bound > 0 && r <= floor.bound))
+      return false;
+    log.pcout << "    |R|/|F| = " << r << " stopped decreasing (" << how
+              << ") within the round-off bound " << floor.bound
+              << " (expected floor " << floor.expected << "): converged"
+              << std::endl;
+    at_roundoff_floor            = true;
+    log.summary.convergence_test = std::string("stagnation within the "
+                                               "round-off bound: ") +
+                                   how;
     return true;
   }
 
@@ -584,7 +648,7 @@ namespace cohflow::continuum
   // O(u_s) on small cells: per DoF K_ij ~ eta while F_i ~ f h^2, so the
   // floor grows as 4 per global refinement. Evaluated with the system
   // matrix (the tangent at the current iterate) and the current iterate.
-  double
+  RoundoffFloor
   NonlinearSolver::roundoff_floor() const
   {
     const double unit = std::numeric_limits<double>::epsilon() / 2;
@@ -594,7 +658,7 @@ namespace cohflow::continuum
     std::vector<double>     u_column(A.NumMyCols());
     for (int c = 0; c < A.NumMyCols(); ++c)
       u_column[c] = solution(TrilinosWrappers::global_index(A.ColMap(), c));
-    double sum = 0;
+    double sum = 0, sum_bound = 0;
     for (int row = 0; row < A.NumMyRows(); ++row)
       {
         if (system.constraints.is_constrained(
@@ -604,14 +668,19 @@ namespace cohflow::continuum
         double *values  = nullptr;
         int    *columns = nullptr;
         A.ExtractMyRowView(row, n, values, columns);
+        double row_sum = 0;
         for (int k = 0; k < n; ++k)
           {
             const double e = values[k] * u_column[columns[k]];
             sum += e * e;
+            row_sum += std::abs(e);
           }
+        sum_bound += row_sum * row_sum;
       }
-    sum = Utilities::MPI::sum(sum, comm);
-    return unit * std::sqrt(sum / 3) / problem.residual_scale();
+    sum                = Utilities::MPI::sum(sum, comm);
+    sum_bound          = Utilities::MPI::sum(sum_bound, comm);
+    const double scale = unit / problem.residual_scale();
+    return {scale * std::sqrt(sum / 3), scale * std::sqrt(sum_bound)};
   }
 
   // The yardstick for the nonlinear solve (design section 9): one linear

@@ -131,6 +131,19 @@ namespace cohflow::continuum
     using std::runtime_error::runtime_error;
   };
 
+  /// The residual |R|/|F| below which rounding, not the iteration, sets
+  /// the residual (NonlinearSolver::roundoff_floor()).
+  struct RoundoffFloor
+  {
+    /// The expected residual of the exact discrete solution rounded to
+    /// doubles: (u/sqrt 3) ||K diag(U)||_F / ||F||.
+    double expected = 0;
+    /// The worst case of the same rounding, and of the residual's own
+    /// evaluation, which sums K_ij U_j: u ||(sum_j |K_ij U_j|)_i|| / ||F||
+    /// (at most sqrt(3 n) times expected for rows of n entries).
+    double bound = 0;
+  };
+
   class NonlinearSolver
   {
   public:
@@ -161,6 +174,8 @@ namespace cohflow::continuum
                     unsigned int max_newton_steps);
     bool
     reached_roundoff_floor(double r);
+    bool
+    stalled_within_roundoff_bound(double r, const char *how);
     std::optional<double>
     take_step(Linearization  mode,
               Linearization  next_mode,
@@ -178,7 +193,7 @@ namespace cohflow::continuum
     assemble(const MPIVector &u, const AssemblyRequest &request);
     unsigned int
     solve(double relative_tolerance);
-    double
+    RoundoffFloor
     roundoff_floor() const;
     void
     initialize_amg(dealii::TrilinosWrappers::PreconditionAMG &amg) const;
@@ -212,5 +227,7 @@ namespace cohflow::continuum
     /// The last nonlinear_solve() stopped because neither a Newton nor a
     /// Picard direction reduced ||R||, or at the round-off floor.
     bool stagnated = false, at_roundoff_floor = false;
+    /// The floor at the current iterate (with the matrix at hand).
+    RoundoffFloor floor;
   };
 } // namespace cohflow::continuum

@@ -227,6 +227,12 @@ TEST(FlowVerification, AccurateSolutionsAtTheRoundOffFloorConverge)
       EXPECT_TRUE(s.converged_at_roundoff_floor);
       EXPECT_GT(s.final_residual, 100 * tolerance);
       EXPECT_LE(s.final_residual, 2 * s.roundoff_floor);
+      EXPECT_EQ(s.convergence_test, "round-off floor");
+      // The worst case of the rounding lies above its expected value and at
+      // most sqrt(3 n) = 8.7 times it for Q2 rows of n <= 25 entries
+      // (measured 3.4-3.5 on the planes).
+      EXPECT_GT(s.roundoff_bound, s.roundoff_floor);
+      EXPECT_LT(s.roundoff_bound, std::sqrt(3.0 * 25) * s.roundoff_floor);
       EXPECT_NE(s.diagnosis.find("converged to the round-off floor ("),
                 std::string::npos)
         << s.diagnosis;

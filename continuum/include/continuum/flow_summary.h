@@ -93,7 +93,16 @@ namespace cohflow::continuum
     /// that state's matrix was not assembled). Checked before every step:
     /// a solve whose residual reaches it (within a factor 2) is converged,
     /// wherever it lies.
-    double       roundoff_floor    = 0;
+    double roundoff_floor = 0;
+    /// The worst case of that rounding and of the residual's evaluation
+    /// (u ||(sum_j |K_ij U_j|)_i|| / ||F||): a residual that stops falling
+    /// below it is at the floor too.
+    double roundoff_bound = 0;
+    /// Why the last solve counts as converged: "tolerance", "round-off
+    /// floor" (|R|/|F| within 2 x roundoff_floor), "stagnation within the
+    /// round-off bound: ..." (it stopped falling below roundoff_bound); ""
+    /// when it did not converge.
+    std::string  convergence_test;
     unsigned int ic_clamped_points = 0;
 
     unsigned int continuation_stages = 0; ///< epsilon stages, all meshes

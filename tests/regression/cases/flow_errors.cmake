@@ -1,3 +1,9 @@
+# A genuinely stalled solve (no steady flow with the table's points: a
+# non-monotone flow curve) exits 1 and says how far above its round-off floor
+# the residual stopped: not a round-off limit.
+cohflow_regression(flow_stalled VERB flow FROM_SOURCE_DIR
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_stalled_table.prm
+  EXPECT_FAILURE "cohflow flow: not converged: .*Newton did not reach \\|R\\|/\\|F\\| <= 1e-07 \\(reached 0\\.3[0-9]*, [0-9.e+]+ times its round-off floor [0-9.e-]+ and above the floor's worst case [0-9.e-]+: not a round-off limit\\)")
 # `cohflow flow` refuses unphysical scenes before any work.
 cohflow_regression(flow_angle_out_of_range VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_steep_angle.prm
