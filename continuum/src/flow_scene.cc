@@ -87,6 +87,7 @@ namespace cohflow::continuum
     if (!equilibrium())
       return reference;
     reference.profile  = semi_analytic_profile(law, pressure_floor);
+    reference.plug     = equilibrium_plug(law, *equilibrium());
     reference.name     = "semi-analytic (root bracketing + quadrature)";
     reference.velocity = [profile = reference.profile](double s) {
       return profile.velocity(s);
@@ -104,6 +105,61 @@ namespace cohflow::continuum
                                            *equilibrium(),
                                            8000,
                                            pressure_floor);
+  }
+
+  namespace
+  {
+    // sigma - tau(0, p) at the distance t from the stress-free end: >= 0
+    // where the layer yields.
+    double
+    yield_margin(const coupling::Rheology   &law,
+                 const coupling::ShearLayer &layer,
+                 const double                t)
+    {
+      const double s = layer.length - t;
+      return layer.shear_stress(s) - law.yield_stress(layer.pressure(s));
+    }
+  } // namespace
+
+  // The scan from the end finds the first yielded point: geometrically
+  // spaced points t = L 2^-j (j = 52 ... 14) resolve a plug far thinner
+  // than any mesh, then 8192 uniform ones (a yielded band narrower than
+  // L/8192 inside a plug is passed over: no mesh of the solver resolves it
+  // either). The crossing is then bisected until the bracket's ends are
+  // adjacent doubles: about 60 halvings.
+  Plug
+  equilibrium_plug(const coupling::Rheology   &law,
+                   const coupling::ShearLayer &layer)
+  {
+    const coupling::UncountedQueries diagnostic(law);
+    const double                     L = layer.length;
+    std::vector<double>              scan;
+    for (int j = 52; j >= 14; --j)
+      scan.push_back(std::ldexp(L, -j));
+    constexpr unsigned int n_uniform = 8192;
+    for (unsigned int i = 1; i <= n_uniform; ++i)
+      scan.push_back(L * i / n_uniform);
+    double plug_end = 0; // the last unyielded point, 0: the end itself
+    for (const double t : scan)
+      {
+        if (!(yield_margin(law, layer, t) >= 0))
+          {
+            plug_end = t;
+            continue;
+          }
+        if (plug_end == 0)
+          return {0, true}; // yields right at the end: no plug
+        double lo = plug_end, hi = t;
+        for (unsigned int k = 0; k < 200; ++k)
+          {
+            const double mid = 0.5 * (lo + hi);
+            if (mid <= lo || mid >= hi)
+              break;
+            (yield_margin(law, layer, mid) >= 0 ? hi : lo) = mid;
+          }
+        return {0.5 * (lo + hi), true};
+      }
+    return {L, false};
   }
 
   Plug
@@ -135,6 +191,19 @@ namespace cohflow::continuum
       plug.thickness = full_thickness;
     plug.flowing = !all_unyielded;
     return plug;
+  }
+
+  void
+  set_plug(const SceneReference &reference,
+           const Plug           &estimate,
+           FlowSummary          &summary)
+  {
+    summary.plug_thickness_from_solution = estimate.thickness;
+    const Plug &plug       = reference.plug ? *reference.plug : estimate;
+    summary.plug_thickness = plug.thickness;
+    summary.flowing        = plug.flowing;
+    summary.plug_method =
+      reference.plug ? "equilibrium" : "finite-element stress";
   }
 
   std::unique_ptr<FlowScene>

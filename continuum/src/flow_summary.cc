@@ -68,6 +68,9 @@ namespace cohflow::continuum
       {"surface_velocity_name", quoted(names.velocity)},
       {"plug_thickness", json_number(plug_thickness)},
       {"plug_thickness_name", quoted(names.plug)},
+      {"plug_thickness_method", quoted(plug_method)},
+      {"plug_thickness_from_solution",
+       json_number(plug_thickness_from_solution)},
       {"reference", quoted(reference)},
       {"reference_l2_error", json_number(reference_l2_error)},
       {"reference_surface_velocity", json_number(reference_surface_velocity)},
@@ -125,7 +128,13 @@ namespace cohflow::continuum
         << " CG iterations\n"
         << "  flux " << flux << ", " << names.velocity << " "
         << surface_velocity << " m/s, " << names.plug << " " << plug_thickness
-        << " m\n";
+        << " m";
+    if (plug_method == "equilibrium")
+      out << " (from the equilibrium stress; the finite-element stress gives "
+          << plug_thickness_from_solution << " m)";
+    else if (!plug_method.empty())
+      out << " (from the " << plug_method << ")";
+    out << "\n";
     if (!reference.empty())
       {
         out << "  reference (" << reference << "): ";

@@ -84,3 +84,19 @@ TEST(FlowSummary, JsonHasNullWhereThereIsNoNumber)
   EXPECT_EQ(stopped.find(": inf"), std::string::npos) << stopped;
   EXPECT_TRUE(parses_as_json(stopped, "stopped.json")) << stopped;
 }
+
+TEST(FlowSummary, TextSaysHowThePlugWasFound)
+{
+  auto s                         = chute_summary();
+  s.plug_method                  = "equilibrium";
+  s.plug_thickness_from_solution = 0.00991;
+  EXPECT_NE(s.to_text().find("plug half-width 0.0099 m (from the equilibrium "
+                             "stress; the finite-element stress gives 0.00991 "
+                             "m)"),
+            std::string::npos)
+    << s.to_text();
+  s.plug_method = "finite-element stress";
+  EXPECT_NE(s.to_text().find("0.0099 m (from the finite-element stress)"),
+            std::string::npos)
+    << s.to_text();
+}

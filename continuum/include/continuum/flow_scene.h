@@ -59,6 +59,13 @@ namespace cohflow::continuum
                double                s_min,
                double                s_max);
 
+  /// The unsheared layer next to a stress-free end.
+  struct Plug
+  {
+    double thickness = 0;
+    bool   flowing   = false;
+  };
+
   /// What the finite-element solution is compared with.
   struct SceneReference
   {
@@ -67,6 +74,9 @@ namespace cohflow::continuum
     /// The semi-analytic profile of the scene's equilibrium (empty without
     /// one): plug, flux, and the checks before solving.
     coupling::ReferenceProfile profile;
+    /// The plug of the scene's equilibrium, exact (equilibrium_plug());
+    /// none without an equilibrium (the channel).
+    std::optional<Plug> plug;
   };
 
   /// How the profile's coordinate is labelled and drawn.
@@ -154,12 +164,18 @@ namespace cohflow::continuum
     const double       bulk_density; ///< rho_b = nu rho_s
   };
 
-  /// The unsheared layer next to a stress-free end, read off the profile.
-  struct Plug
-  {
-    double thickness = 0;
-    bool   flowing   = false;
-  };
+  /// The plug next to the stress-free end of @p layer from the
+  /// equilibrium stress alone, which is exact where the flow is 1D (the
+  /// stress is statically determinate there, whatever the law or the
+  /// regularization): walking from the end s = length towards the wall,
+  /// where sigma(s) first reaches the yield stress tau(0, p(s)) of @p law,
+  /// bisected to round-off. With p = 0 at the end itself (a free surface)
+  /// the end is skipped: the solver's pressure floor is a numerical device
+  /// and does not make a plug. Yielded nowhere: no flow, the plug is the
+  /// whole layer. Diagnostic queries (a table's coverage is not touched).
+  Plug
+  equilibrium_plug(const coupling::Rheology   &law,
+                   const coupling::ShearLayer &layer);
 
   /// Walks @p walk (profile points ordered from the stress-free end at
   /// @p s_end towards a wall; the end itself, at zero stress, is skipped)
@@ -170,6 +186,15 @@ namespace cohflow::continuum
   plug_from_stress_free_end(const std::vector<const ProfilePoint *> &walk,
                             double                                   s_end,
                             double full_thickness);
+
+  /// summary.plug_thickness, plug_method and flowing from @p reference's
+  /// exact plug where it has one (plane, chute), else from @p estimate, the
+  /// finite-element one (channel), which is kept in
+  /// plug_thickness_from_solution either way.
+  void
+  set_plug(const SceneReference &reference,
+           const Plug           &estimate,
+           FlowSummary          &summary);
 
   /// Thrown for a name no scene is registered under; what() lists them.
   class UnknownScene : public std::invalid_argument

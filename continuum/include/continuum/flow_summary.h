@@ -70,9 +70,17 @@ namespace cohflow::continuum
     /// centre velocity (chute); names.velocity says which.
     double surface_velocity = 0;
     /// Unsheared thickness from the surface (plane, channel) or plug
-    /// half-width (chute), from stress < yield stress on the profile;
-    /// names.plug says which.
-    double       plug_thickness = 0;
+    /// half-width (chute); names.plug says which, plug_method how.
+    double plug_thickness = 0;
+    /// How plug_thickness was found: "equilibrium" (plane, chute: where
+    /// the exact equilibrium stress reaches the law's yield stress, solved
+    /// to round-off; equilibrium_plug() in flow_scene.h) or
+    /// "finite-element stress" (channel: walking from the stress-free end,
+    /// the first profile point where eta_eff |grad u| reaches it).
+    std::string plug_method;
+    /// The finite-element estimate, whatever plug_method says (where the
+    /// plug is exact, a check of the solution).
+    double       plug_thickness_from_solution = 0;
     SummaryNames names; ///< the scene's (FlowScene::summary_names())
 
     std::string reference; ///< name of the reference profile, "" if none

@@ -71,8 +71,9 @@ namespace cohflow::continuum::scenes
       return SceneRefusal{"Angle", message.str()};
     }
 
-    /// The plug under the free surface (the profile walked down from it),
-    /// and the reference's values where it has them.
+    /// The plug under the free surface (exact from the equilibrium on a
+    /// plane; on a channel's centre line, the profile walked down from the
+    /// surface), and the reference's values where it has them.
     void
     summarize(const SceneReference &reference,
               FlowSummary          &summary) const override
@@ -81,10 +82,9 @@ namespace cohflow::continuum::scenes
       for (auto it = summary.profile.rbegin(); it != summary.profile.rend();
            ++it)
         walk.push_back(&*it);
-      const Plug plug =
-        plug_from_stress_free_end(walk, geometry.depth, geometry.depth);
-      summary.plug_thickness = plug.thickness;
-      summary.flowing        = plug.flowing;
+      set_plug(reference,
+               plug_from_stress_free_end(walk, geometry.depth, geometry.depth),
+               summary);
       if (!reference.velocity)
         return;
       summary.reference_surface_velocity = reference.velocity(geometry.depth);

@@ -71,6 +71,7 @@ namespace cohflow::continuum
         {
           SceneReference reference;
           reference.profile = semi_analytic_profile(law, pressure_floor);
+          reference.plug    = equilibrium_plug(law, *equilibrium());
           if (!law.cohesive())
             {
               reference.name     = "vertical chute closed form";
@@ -93,7 +94,8 @@ namespace cohflow::continuum
           return reference;
         }
 
-        /// The plug walked from the centre line outwards (x >= 0); the
+        /// The plug half-width exact from the equilibrium (the estimate:
+        /// the profile walked from the centre line outwards, x >= 0); the
         /// reference's flux is the half channel's, twice.
         void
         summarize(const SceneReference &reference,
@@ -103,10 +105,9 @@ namespace cohflow::continuum
           for (const auto &pt : summary.profile)
             if (pt.s >= 0)
               walk.push_back(&pt);
-          const Plug plug =
-            plug_from_stress_free_end(walk, 0, geometry.half_width);
-          summary.plug_thickness = plug.thickness;
-          summary.flowing        = plug.flowing;
+          set_plug(reference,
+                   plug_from_stress_free_end(walk, 0, geometry.half_width),
+                   summary);
           if (!reference.velocity)
             return;
           summary.reference_surface_velocity = reference.velocity(0.0);
