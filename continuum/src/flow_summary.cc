@@ -1,6 +1,7 @@
 // The summary's formats: plain C++, no deal.II (cheap TU).
 #include <continuum/flow_summary.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -41,6 +42,17 @@ namespace cohflow::continuum
       out << std::setprecision(10) << *x;
       return out.str();
     }
+
+    /// A JSON key from a quantity's name: "plug half-width" ->
+    /// "plug_half_width".
+    std::string
+    key_of(const std::string &name)
+    {
+      std::string key;
+      for (const char c : name)
+        key += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return key;
+    }
   } // namespace
 
   // Every number through json_number(): a non-finite one (a stopped
@@ -51,7 +63,7 @@ namespace cohflow::continuum
   {
     const auto flag  = [](bool b) { return std::string(b ? "true" : "false"); };
     const auto count = [](auto n) { return std::to_string(n); };
-    const std::vector<std::pair<const char *, std::string>> fields = {
+    std::vector<std::pair<std::string, std::string>> fields = {
       {"scene", quoted(scene)},
       {"rheology", quoted(rheology)},
       {"material", quoted(material)},
@@ -100,9 +112,26 @@ namespace cohflow::continuum
       {"one_linear_solve_cpu_time", json_number(one_linear_solve_cpu_time)},
       {"one_linear_solve_iterations", count(one_linear_solve_iterations)},
       {"wall_time", json_number(wall_time)}};
+    // A scene whose quantities have other names (the chute's centre
+    // velocity and plug half-width) also gets keys of those names; the
+    // generic keys stay for every scene, so that readers need not know it.
+    const SummaryNames generic;
+    if (names.velocity != generic.velocity)
+      {
+        fields.emplace_back(key_of(names.velocity),
+                            json_number(surface_velocity));
+        fields.emplace_back("reference_" + key_of(names.velocity),
+                            json_number(reference_surface_velocity));
+      }
+    if (names.plug != generic.plug)
+      {
+        fields.emplace_back(key_of(names.plug), json_number(plug_thickness));
+        fields.emplace_back("reference_" + key_of(names.plug),
+                            json_number(reference_plug_thickness));
+      }
     std::string out = "{\n";
     for (std::size_t i = 0; i < fields.size(); ++i)
-      out += std::string("  \"") + fields[i].first + "\": " + fields[i].second +
+      out += "  \"" + fields[i].first + "\": " + fields[i].second +
              (i + 1 < fields.size() ? ",\n" : "\n");
     return out + "}\n";
   }

@@ -85,6 +85,38 @@ TEST(FlowSummary, JsonHasNullWhereThereIsNoNumber)
   EXPECT_TRUE(parses_as_json(stopped, "stopped.json")) << stopped;
 }
 
+TEST(FlowSummary, JsonHasTheChutesOwnKeysBesideTheGenericOnes)
+{
+  // The chute's quantities under their names (centre_velocity,
+  // plug_half_width, and the reference's), and the generic keys every
+  // reader of summary.json uses, for every scene; a plane writes each key
+  // once (its names are the generic ones).
+  auto s                       = chute_summary();
+  s.reference_surface_velocity = 0.435;
+  s.reference_plug_thickness   = 0.00985;
+  const std::string chute      = s.to_json();
+  for (const char *key : {"\"centre_velocity\": 0.43",
+                          "\"reference_centre_velocity\": 0.435",
+                          "\"plug_half_width\": 0.0099",
+                          "\"reference_plug_half_width\": 0.00985",
+                          "\"surface_velocity\": 0.43",
+                          "\"plug_thickness\": 0.0099"})
+    EXPECT_NE(chute.find(key), std::string::npos) << key << "\n" << chute;
+  EXPECT_TRUE(parses_as_json(chute, "chute.json")) << chute;
+  continuum::FlowSummary plane;
+  const std::string      json  = plane.to_json();
+  const auto             count = [&](const std::string &key) {
+    std::size_t n = 0;
+    for (auto at = json.find(key); at != std::string::npos;
+         at      = json.find(key, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count("\"surface_velocity\":"), 1u);
+  EXPECT_EQ(count("\"plug_thickness\":"), 1u);
+  EXPECT_EQ(json.find("centre_velocity"), std::string::npos);
+}
+
 TEST(FlowSummary, TextSaysHowThePlugWasFound)
 {
   auto s                         = chute_summary();
