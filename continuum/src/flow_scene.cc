@@ -162,6 +162,69 @@ namespace cohflow::continuum
     return {L, false};
   }
 
+  namespace
+  {
+    // The rate at which the regularized stress carries sigma: bisection on
+    // [0, hi], the regularized stress being 0 at rest and growing with the
+    // rate (bracket widened from the larger of the unregularized rate and
+    // epsilon), to 1e-14 relative.
+    double
+    regularized_rate(const coupling::Rheology &law,
+                     const double              p,
+                     const double              sigma,
+                     const double              rate,
+                     const double              epsilon)
+    {
+      if (!(sigma > 0))
+        return 0;
+      const auto excess = [&](double g) {
+        return law.viscosity(g, p, epsilon).viscosity * g - sigma;
+      };
+      double lo = 0, hi = 2 * std::max(rate, epsilon);
+      for (unsigned int k = 0; k < 200 && excess(hi) < 0; ++k)
+        lo = hi, hi *= 2;
+      for (unsigned int k = 0; k < 200 && hi - lo > 1e-14 * hi; ++k)
+        {
+          const double mid            = 0.5 * (lo + hi);
+          (excess(mid) < 0 ? lo : hi) = mid;
+        }
+      return 0.5 * (lo + hi);
+    }
+  } // namespace
+
+  RegularizationError
+  regularization_error(const coupling::Rheology         &law,
+                       const coupling::ReferenceProfile &profile,
+                       const double                      epsilon)
+  {
+    const coupling::UncountedQueries diagnostic(law);
+    RegularizationError              error;
+    const auto                      &points = profile.points;
+    if (points.size() < 2 || !(epsilon > 0))
+      return error;
+    // The reference's own trapezoid rule, so that its quadrature error
+    // cancels in the difference.
+    double u_reg = 0, previous_rate = 0, difference = 0, norm = 0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        const auto  &q    = points[i];
+        const double rate = regularized_rate(
+          law, q.pressure, q.stress, law.shear_rate(q.I, q.pressure), epsilon);
+        if (i > 0)
+          u_reg += 0.5 * (q.s - points[i - 1].s) * (rate + previous_rate);
+        previous_rate  = rate;
+        const double w = (i > 0 ? q.s - points[i - 1].s : 0) +
+                         (i + 1 < points.size() ? points[i + 1].s - q.s : 0);
+        difference += w * (u_reg - q.velocity) * (u_reg - q.velocity);
+        norm += w * q.velocity * q.velocity;
+      }
+    if (norm > 0)
+      error.l2 = std::sqrt(difference / norm);
+    if (points.back().velocity > 0)
+      error.at_end = u_reg / points.back().velocity - 1;
+    return error;
+  }
+
   Plug
   plug_from_stress_free_end(const std::vector<const ProfilePoint *> &walk,
                             const double                             s_end,

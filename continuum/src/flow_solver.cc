@@ -39,6 +39,7 @@
 #include <cstring>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -129,6 +130,8 @@ namespace cohflow::continuum
     void
     process_solution();
     void
+    estimate_regularization_error();
+    void
     sample_profile();
     double
     flux() const;
@@ -138,6 +141,8 @@ namespace cohflow::continuum
     output_results(unsigned int cycle);
     void
     diagnose_result();
+    void
+    diagnose_regularization();
     FlowSummary
     finish_run(std::chrono::steady_clock::time_point start);
 
@@ -192,6 +197,7 @@ namespace cohflow::continuum
     std::unique_ptr<NonlinearSolver> nonlinear;
 
     SceneReference                              reference;
+    std::optional<RegularizationError>          regularization;
     FlowSummary                                 summary;
     std::vector<std::pair<double, std::string>> pvd_records;
   };
@@ -892,6 +898,38 @@ namespace cohflow::continuum
     if (reference.velocity)
       compare_with_reference();
     scene->summarize(reference, summary);
+    estimate_regularization_error();
+  }
+
+  // Once per run where the flow is 1D (it depends on the law, the
+  // equilibrium and epsilon only); after each solve in the channel, from its
+  // plug estimate.
+  void
+  FlowSolver::Implementation::estimate_regularization_error()
+  {
+    summary.regularization_error.reset();
+    if (!summary.flowing || reference.profile.no_steady_flow)
+      return;
+    if (!reference.profile.points.empty())
+      {
+        if (!regularization)
+          regularization = regularization_error(law,
+                                                reference.profile,
+                                                problem.solver.regularization);
+        summary.regularization_error = regularization->l2;
+        summary.regularization_error_method =
+          "the regularized law's exact 1D profile against the "
+          "unregularized one, relative L2";
+      }
+    else if (summary.surface_velocity > 0)
+      {
+        summary.regularization_error = problem.solver.regularization *
+                                       summary.plug_thickness /
+                                       summary.surface_velocity;
+        summary.regularization_error_method =
+          "plug creep, at most epsilon x plug thickness, over the surface "
+          "velocity";
+      }
   }
 
   void
@@ -1061,6 +1099,7 @@ namespace cohflow::continuum
                                         2) +
         ") below the worst-case rounding of the residual's own evaluation, "
         "where no iteration can reduce it. ";
+    diagnose_regularization();
     if (!summary.flowing)
       summary.diagnosis += "no flow: the stress is below the yield stress "
                            "through the whole layer (plug thicker than the "
@@ -1069,6 +1108,38 @@ namespace cohflow::continuum
       summary.diagnosis += "Ic was clamped below 1 at " +
                            std::to_string(counts.clamped) +
                            " quadrature points. ";
+  }
+
+  // Where the regularization, not the mesh or the iteration, sets the
+  // accuracy: above a stated accuracy of 1e-3 (a tenth of a percent of the
+  // profile: what a user reading u_s to three digits trusts), or most of
+  // the measured error against the reference. The error falls linearly
+  // with epsilon (docs/flow.md, "epsilon -> 0").
+  void
+  FlowSolver::Implementation::diagnose_regularization()
+  {
+    constexpr double accuracy = 1e-3;
+    if (!summary.regularization_error)
+      return;
+    const double      e    = *summary.regularization_error;
+    const std::string what = "the regularization (epsilon = " +
+                             format_number(problem.solver.regularization) +
+                             ") alone changes the profile by " +
+                             format_number(e) + " (" +
+                             summary.regularization_error_method + ")";
+    if (e > accuracy)
+      summary.diagnosis += "warning: " + what + ", above the accuracy " +
+                           format_number(accuracy) +
+                           " no mesh can improve on: lower Nonlinear "
+                           "solver/Regularization (the error falls linearly "
+                           "with it). ";
+    else if (summary.reference_l2_error &&
+             e >= 0.5 * *summary.reference_l2_error)
+      summary.diagnosis += what +
+                           ", most of the error against the reference (" +
+                           format_number(*summary.reference_l2_error) +
+                           "): a finer mesh will not reduce it, a lower "
+                           "Regularization will. ";
   }
 
   // The coverage of the law's queries (all ranks), the files, the summary

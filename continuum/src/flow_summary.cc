@@ -88,6 +88,8 @@ namespace cohflow::continuum
       {"reference_surface_velocity", json_number(reference_surface_velocity)},
       {"reference_plug_thickness", json_number(reference_plug_thickness)},
       {"reference_flux", json_number(reference_flux)},
+      {"regularization_error", json_number(regularization_error)},
+      {"regularization_error_method", quoted(regularization_error_method)},
       {"picard_iterations", count(picard_iterations)},
       {"newton_iterations", count(newton_iterations)},
       {"newton_iterations_last_stage", count(newton_iterations_last_stage)},
@@ -172,6 +174,11 @@ namespace cohflow::continuum
         out << names.velocity << " " << reference_surface_velocity << ", "
             << names.plug << " " << reference_plug_thickness << "\n";
       }
+    if (regularization_error)
+      out << "  regularization error (epsilon = " << epsilon
+          << ", no mesh removes it): " << std::setprecision(3)
+          << *regularization_error << std::setprecision(6) << " ("
+          << regularization_error_method << ")\n";
     out << "  time: nonlinear solve " << nonlinear_solve_time
         << " s (linear solves " << linear_solve_time << " s), wall "
         << wall_time << " s\n";

@@ -131,4 +131,13 @@ TEST(FlowSummary, TextSaysHowThePlugWasFound)
   EXPECT_NE(s.to_text().find("0.0099 m (from the finite-element stress)"),
             std::string::npos)
     << s.to_text();
+  s.regularization_error        = 8.1e-6;
+  s.regularization_error_method = "1D";
+  s.epsilon                     = 1e-3;
+  EXPECT_NE(s.to_text().find("regularization error (epsilon = 0.001, no mesh "
+                             "removes it): 8.1e-06 (1D)"),
+            std::string::npos)
+    << s.to_text();
+  EXPECT_NE(s.to_json().find("\"regularization_error\": 8.1e-06"),
+            std::string::npos);
 }

@@ -297,3 +297,58 @@ TEST(FlowVerification, LineSearchOnThePotentialGivesTheSameSolution)
               1e-6 * residual.surface_velocity);
   EXPECT_NEAR(energy.plug_thickness, residual.plug_thickness, 1e-9);
 }
+
+TEST(FlowVerification, RegularizationErrorEstimateIsTheErrorNoMeshRemoves)
+{
+  // The regularized law's exact 1D profile against the unregularized one
+  // is the error a solution keeps as the mesh is refined; where it
+  // dominates, the estimate is the measured L2 error against the
+  // semi-analytic profile. Measured (8 coarse cells; estimate / measured):
+  // default plane at epsilon = 1e-3, 8.94e-6 / 8.11e-6 (3 refinements),
+  // 8.94e-6 / 9.3e-6 (5); near arrest by depth (h = 9 mm), 1.13e-2 /
+  // 1.11e-2 and 1.13e-2 / 1.13e-2. 25 % either way covers the mesh's share
+  // at 3 refinements.
+  auto c = cohesive_plane_case(1.0);
+  for (const double depth : {0.04, 0.009})
+    {
+      SCOPED_TRACE("depth " + std::to_string(depth));
+      c.problem.geometry.depth = depth;
+      const auto s             = c.run();
+      ASSERT_TRUE(s.regularization_error.has_value());
+      const double ratio =
+        *s.regularization_error / s.reference_l2_error.value();
+      EXPECT_GT(ratio, 0.8);
+      EXPECT_LT(ratio, 1.25);
+      // Above the stated accuracy 1e-3 a warning; below it, a note that
+      // the regularization is most of the error.
+      const bool warned =
+        s.diagnosis.find("warning: the regularization") != std::string::npos;
+      EXPECT_EQ(warned, *s.regularization_error > 1e-3) << s.diagnosis;
+      EXPECT_NE(s.diagnosis.find("the regularization (epsilon = 0.001) alone "
+                                 "changes the profile by"),
+                std::string::npos)
+        << s.diagnosis;
+    }
+  // Linear in epsilon (the plug creeps at epsilon sigma / tau_y, the
+  // sheared zone moves by O(epsilon) where its rate is O(epsilon)):
+  // measured 8.94e-6 and 9.09e-8 at 1e-3 and 1e-5 on the default plane.
+  c.problem.geometry.depth        = 0.04;
+  const auto coarse               = c.run();
+  c.problem.solver.regularization = 1e-5;
+  const auto   fine               = c.run();
+  const double decades =
+    std::log10(*coarse.regularization_error / *fine.regularization_error);
+  EXPECT_NEAR(decades, 2, 0.1);
+  // The channel has no 1D equilibrium: the plug's creep bound.
+  auto channel                                      = c;
+  channel.problem.geometry.scene                    = "inclined channel";
+  channel.problem.geometry.half_width               = 0.04;
+  channel.problem.discretization.coarse_cells       = 2;
+  channel.problem.discretization.global_refinements = 2;
+  channel.problem.discretization.adaptive_cycles    = 0;
+  channel.problem.solver.regularization             = 1e-3;
+  const auto ch                                     = channel.run();
+  ASSERT_TRUE(ch.regularization_error.has_value());
+  EXPECT_DOUBLE_EQ(*ch.regularization_error,
+                   1e-3 * ch.plug_thickness / ch.surface_velocity);
+}

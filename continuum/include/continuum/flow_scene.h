@@ -177,6 +177,27 @@ namespace cohflow::continuum
   equilibrium_plug(const coupling::Rheology   &law,
                    const coupling::ShearLayer &layer);
 
+  /// What the regularization alone does to a 1D flow.
+  struct RegularizationError
+  {
+    /// ||u_reg - u|| / ||u|| in L2 along the layer.
+    double l2 = 0;
+    /// (u_reg - u) / u at the stress-free end: the plug's creep (about
+    /// epsilon times the plug thickness) plus the sheared zone's shift.
+    double at_end = 0;
+  };
+
+  /// The profile u_reg of the regularized law the solver solves,
+  /// tau(gammadot_reg, p) gammadot / gammadot_reg = sigma with gammadot_reg
+  /// = sqrt(gammadot^2 + epsilon^2), on the points of @p profile (the
+  /// unregularized semi-analytic one, with the same stress, pressure and
+  /// quadrature), compared with it: the error a finite-element solution
+  /// keeps however fine the mesh. Diagnostic queries.
+  RegularizationError
+  regularization_error(const coupling::Rheology         &law,
+                       const coupling::ReferenceProfile &profile,
+                       double                            epsilon);
+
   /// Walks @p walk (profile points ordered from the stress-free end at
   /// @p s_end towards a wall; the end itself, at zero stress, is skipped)
   /// while the stress stays below the yield stress; the edge is

@@ -92,6 +92,15 @@ namespace cohflow::continuum
     double                reference_plug_thickness   = 0;
     double                reference_flux             = 0;
 
+    /// The regularization's own error, which no mesh removes: where the
+    /// flow is 1D (plane, chute) ||u_reg - u|| / ||u|| of the regularized
+    /// law's exact profile against the unregularized one
+    /// (regularization_error() in flow_scene.h); in the channel the plug's
+    /// creep, at most epsilon x plug thickness, over the surface velocity.
+    /// None without a flow.
+    std::optional<double> regularization_error;
+    std::string           regularization_error_method;
+
     unsigned int picard_iterations = 0, newton_iterations = 0;
     unsigned int newton_iterations_last_stage = 0;
     unsigned int linear_solves = 0, linear_iterations = 0;
