@@ -65,10 +65,12 @@ TEST(FlowVerification, ConstantCohesionPlugThickness)
   const double zp = coupling::constant_cohesion_plug_thickness(
     40, c.rho_b(), 9.81, c.theta(), 0.29);
   ASSERT_TRUE(s.converged) << s.diagnosis;
-  // The plug edge is where the FE stress crosses the yield stress, inside
-  // the cell with the kink of u: measured 2.7 % low with 32 cells, 0.3 %
-  // with 64 and 128 cells (zeta_p = 17.0 mm); 1 % at 64 cells.
-  EXPECT_NEAR(s.plug_thickness, zp, 0.01 * zp);
+  // The summary's plug is the equilibrium's exact edge. The solution's own
+  // (where the FE stress crosses the yield stress, inside the cell with the
+  // kink of u): measured 2.7 % low with 32 cells, 0.3 % with 64 and 128
+  // cells (zeta_p = 17.0 mm); 1 % at 64 cells.
+  EXPECT_NEAR(s.plug_thickness, zp, 1e-12 * zp);
+  EXPECT_NEAR(s.plug_thickness_from_solution, zp, 0.01 * zp);
   // The velocity matches the semi-analytic profile (kink at the plug edge:
   // O(H^1.5) convergence; 1e-3 relative at this resolution).
   EXPECT_LT(s.reference_l2_error.value(), 1e-3);
@@ -104,8 +106,10 @@ TEST(FlowVerification, VerticalChuteClosedForm)
   // The chute's largest u is on its centre line, in the plug's middle.
   EXPECT_EQ(s.names.velocity, "centre velocity");
   EXPECT_EQ(s.names.plug, "plug half-width");
-  // Plug half-width mu1 P/(rho_b g) = 9.85 mm to 1 % (stress crossing).
-  EXPECT_NEAR(s.plug_thickness, xc, 0.01 * xc);
+  // Plug half-width mu1 P/(rho_b g) = 9.85 mm: exact in the summary, to
+  // 1 % from the solution's stress crossing (9.91 mm).
+  EXPECT_NEAR(s.plug_thickness, xc, 1e-12 * xc);
+  EXPECT_NEAR(s.plug_thickness_from_solution, xc, 0.01 * xc);
   // Smooth profile apart from the kink at x_c: 1e-3 relative L2 at 32 cells.
   EXPECT_LT(s.reference_l2_error.value(), 1e-3);
   EXPECT_NEAR(s.surface_velocity,
@@ -127,8 +131,11 @@ TEST(FlowVerification, PressureDependentCohesionMatchesSemiAnalyticProfile)
   EXPECT_NEAR(s.surface_velocity,
               s.reference_surface_velocity,
               1e-3 * s.reference_surface_velocity);
-  // Plug edge located to 5 % (it sits where tau(0, p) = tan(theta) p).
-  EXPECT_NEAR(s.plug_thickness,
+  // Plug edge (where tau(0, p) = tan(theta) p): the summary's is the
+  // equilibrium's, the reference's is resolved to its grid (h/8000 = 5
+  // um); the solution's stress crossing to 5 % (measured 0.2 %).
+  EXPECT_NEAR(s.plug_thickness, s.reference_plug_thickness, 0.04 / 8000);
+  EXPECT_NEAR(s.plug_thickness_from_solution,
               s.reference_plug_thickness,
               0.05 * s.reference_plug_thickness);
   EXPECT_GT(s.plug_thickness, 0.1 * 0.04);
