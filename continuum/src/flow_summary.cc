@@ -1,6 +1,7 @@
 // The summary's formats: plain C++, no deal.II (cheap TU).
 #include <continuum/flow_summary.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -41,6 +42,17 @@ namespace cohflow::continuum
       out << std::setprecision(10) << *x;
       return out.str();
     }
+
+    /// A JSON key from a quantity's name: "plug half-width" ->
+    /// "plug_half_width".
+    std::string
+    key_of(const std::string &name)
+    {
+      std::string key;
+      for (const char c : name)
+        key += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return key;
+    }
   } // namespace
 
   // Every number through json_number(): a non-finite one (a stopped
@@ -51,7 +63,7 @@ namespace cohflow::continuum
   {
     const auto flag  = [](bool b) { return std::string(b ? "true" : "false"); };
     const auto count = [](auto n) { return std::to_string(n); };
-    const std::vector<std::pair<const char *, std::string>> fields = {
+    std::vector<std::pair<std::string, std::string>> fields = {
       {"scene", quoted(scene)},
       {"rheology", quoted(rheology)},
       {"material", quoted(material)},
@@ -68,11 +80,16 @@ namespace cohflow::continuum
       {"surface_velocity_name", quoted(names.velocity)},
       {"plug_thickness", json_number(plug_thickness)},
       {"plug_thickness_name", quoted(names.plug)},
+      {"plug_thickness_method", quoted(plug_method)},
+      {"plug_thickness_from_solution",
+       json_number(plug_thickness_from_solution)},
       {"reference", quoted(reference)},
       {"reference_l2_error", json_number(reference_l2_error)},
       {"reference_surface_velocity", json_number(reference_surface_velocity)},
       {"reference_plug_thickness", json_number(reference_plug_thickness)},
       {"reference_flux", json_number(reference_flux)},
+      {"regularization_error", json_number(regularization_error)},
+      {"regularization_error_method", quoted(regularization_error_method)},
       {"picard_iterations", count(picard_iterations)},
       {"newton_iterations", count(newton_iterations)},
       {"newton_iterations_last_stage", count(newton_iterations_last_stage)},
@@ -80,6 +97,8 @@ namespace cohflow::continuum
       {"linear_iterations", count(linear_iterations)},
       {"final_residual", json_number(final_residual)},
       {"roundoff_floor", json_number(roundoff_floor)},
+      {"roundoff_bound", json_number(roundoff_bound)},
+      {"convergence_test", quoted(convergence_test)},
       {"ic_clamped_points", count(ic_clamped_points)},
       {"nonlinear_solve_time", json_number(nonlinear_solve_time)},
       {"linear_solve_time", json_number(linear_solve_time)},
@@ -95,9 +114,26 @@ namespace cohflow::continuum
       {"one_linear_solve_cpu_time", json_number(one_linear_solve_cpu_time)},
       {"one_linear_solve_iterations", count(one_linear_solve_iterations)},
       {"wall_time", json_number(wall_time)}};
+    // A scene whose quantities have other names (the chute's centre
+    // velocity and plug half-width) also gets keys of those names; the
+    // generic keys stay for every scene, so that readers need not know it.
+    const SummaryNames generic;
+    if (names.velocity != generic.velocity)
+      {
+        fields.emplace_back(key_of(names.velocity),
+                            json_number(surface_velocity));
+        fields.emplace_back("reference_" + key_of(names.velocity),
+                            json_number(reference_surface_velocity));
+      }
+    if (names.plug != generic.plug)
+      {
+        fields.emplace_back(key_of(names.plug), json_number(plug_thickness));
+        fields.emplace_back("reference_" + key_of(names.plug),
+                            json_number(reference_plug_thickness));
+      }
     std::string out = "{\n";
     for (std::size_t i = 0; i < fields.size(); ++i)
-      out += std::string("  \"") + fields[i].first + "\": " + fields[i].second +
+      out += "  \"" + fields[i].first + "\": " + fields[i].second +
              (i + 1 < fields.size() ? ",\n" : "\n");
     return out + "}\n";
   }
@@ -123,7 +159,13 @@ namespace cohflow::continuum
         << " CG iterations\n"
         << "  flux " << flux << ", " << names.velocity << " "
         << surface_velocity << " m/s, " << names.plug << " " << plug_thickness
-        << " m\n";
+        << " m";
+    if (plug_method == "equilibrium")
+      out << " (from the equilibrium stress; the finite-element stress gives "
+          << plug_thickness_from_solution << " m)";
+    else if (!plug_method.empty())
+      out << " (from the " << plug_method << ")";
+    out << "\n";
     if (!reference.empty())
       {
         out << "  reference (" << reference << "): ";
@@ -132,6 +174,11 @@ namespace cohflow::continuum
         out << names.velocity << " " << reference_surface_velocity << ", "
             << names.plug << " " << reference_plug_thickness << "\n";
       }
+    if (regularization_error)
+      out << "  regularization error (epsilon = " << epsilon
+          << ", no mesh removes it): " << std::setprecision(3)
+          << *regularization_error << std::setprecision(6) << " ("
+          << regularization_error_method << ")\n";
     out << "  time: nonlinear solve " << nonlinear_solve_time
         << " s (linear solves " << linear_solve_time << " s), wall "
         << wall_time << " s\n";

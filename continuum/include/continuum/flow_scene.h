@@ -59,6 +59,13 @@ namespace cohflow::continuum
                double                s_min,
                double                s_max);
 
+  /// The unsheared layer next to a stress-free end.
+  struct Plug
+  {
+    double thickness = 0;
+    bool   flowing   = false;
+  };
+
   /// What the finite-element solution is compared with.
   struct SceneReference
   {
@@ -67,6 +74,9 @@ namespace cohflow::continuum
     /// The semi-analytic profile of the scene's equilibrium (empty without
     /// one): plug, flux, and the checks before solving.
     coupling::ReferenceProfile profile;
+    /// The plug of the scene's equilibrium, exact (equilibrium_plug());
+    /// none without an equilibrium (the channel).
+    std::optional<Plug> plug;
   };
 
   /// How the profile's coordinate is labelled and drawn.
@@ -154,12 +164,39 @@ namespace cohflow::continuum
     const double       bulk_density; ///< rho_b = nu rho_s
   };
 
-  /// The unsheared layer next to a stress-free end, read off the profile.
-  struct Plug
+  /// The plug next to the stress-free end of @p layer from the
+  /// equilibrium stress alone, which is exact where the flow is 1D (the
+  /// stress is statically determinate there, whatever the law or the
+  /// regularization): walking from the end s = length towards the wall,
+  /// where sigma(s) first reaches the yield stress tau(0, p(s)) of @p law,
+  /// bisected to round-off. With p = 0 at the end itself (a free surface)
+  /// the end is skipped: the solver's pressure floor is a numerical device
+  /// and does not make a plug. Yielded nowhere: no flow, the plug is the
+  /// whole layer. Diagnostic queries (a table's coverage is not touched).
+  Plug
+  equilibrium_plug(const coupling::Rheology   &law,
+                   const coupling::ShearLayer &layer);
+
+  /// What the regularization alone does to a 1D flow.
+  struct RegularizationError
   {
-    double thickness = 0;
-    bool   flowing   = false;
+    /// ||u_reg - u|| / ||u|| in L2 along the layer.
+    double l2 = 0;
+    /// (u_reg - u) / u at the stress-free end: the plug's creep (about
+    /// epsilon times the plug thickness) plus the sheared zone's shift.
+    double at_end = 0;
   };
+
+  /// The profile u_reg of the regularized law the solver solves,
+  /// tau(gammadot_reg, p) gammadot / gammadot_reg = sigma with gammadot_reg
+  /// = sqrt(gammadot^2 + epsilon^2), on the points of @p profile (the
+  /// unregularized semi-analytic one, with the same stress, pressure and
+  /// quadrature), compared with it: the error a finite-element solution
+  /// keeps however fine the mesh. Diagnostic queries.
+  RegularizationError
+  regularization_error(const coupling::Rheology         &law,
+                       const coupling::ReferenceProfile &profile,
+                       double                            epsilon);
 
   /// Walks @p walk (profile points ordered from the stress-free end at
   /// @p s_end towards a wall; the end itself, at zero stress, is skipped)
@@ -170,6 +207,15 @@ namespace cohflow::continuum
   plug_from_stress_free_end(const std::vector<const ProfilePoint *> &walk,
                             double                                   s_end,
                             double full_thickness);
+
+  /// summary.plug_thickness, plug_method and flowing from @p reference's
+  /// exact plug where it has one (plane, chute), else from @p estimate, the
+  /// finite-element one (channel), which is kept in
+  /// plug_thickness_from_solution either way.
+  void
+  set_plug(const SceneReference &reference,
+           const Plug           &estimate,
+           FlowSummary          &summary);
 
   /// Thrown for a name no scene is registered under; what() lists them.
   class UnknownScene : public std::invalid_argument

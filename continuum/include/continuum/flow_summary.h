@@ -70,9 +70,17 @@ namespace cohflow::continuum
     /// centre velocity (chute); names.velocity says which.
     double surface_velocity = 0;
     /// Unsheared thickness from the surface (plane, channel) or plug
-    /// half-width (chute), from stress < yield stress on the profile;
-    /// names.plug says which.
-    double       plug_thickness = 0;
+    /// half-width (chute); names.plug says which, plug_method how.
+    double plug_thickness = 0;
+    /// How plug_thickness was found: "equilibrium" (plane, chute: where
+    /// the exact equilibrium stress reaches the law's yield stress, solved
+    /// to round-off; equilibrium_plug() in flow_scene.h) or
+    /// "finite-element stress" (channel: walking from the stress-free end,
+    /// the first profile point where eta_eff |grad u| reaches it).
+    std::string plug_method;
+    /// The finite-element estimate, whatever plug_method says (where the
+    /// plug is exact, a check of the solution).
+    double       plug_thickness_from_solution = 0;
     SummaryNames names; ///< the scene's (FlowScene::summary_names())
 
     std::string reference; ///< name of the reference profile, "" if none
@@ -84,6 +92,15 @@ namespace cohflow::continuum
     double                reference_plug_thickness   = 0;
     double                reference_flux             = 0;
 
+    /// The regularization's own error, which no mesh removes: where the
+    /// flow is 1D (plane, chute) ||u_reg - u|| / ||u|| of the regularized
+    /// law's exact profile against the unregularized one
+    /// (regularization_error() in flow_scene.h); in the channel the plug's
+    /// creep, at most epsilon x plug thickness, over the surface velocity.
+    /// None without a flow.
+    std::optional<double> regularization_error;
+    std::string           regularization_error_method;
+
     unsigned int picard_iterations = 0, newton_iterations = 0;
     unsigned int newton_iterations_last_stage = 0;
     unsigned int linear_solves = 0, linear_iterations = 0;
@@ -93,7 +110,16 @@ namespace cohflow::continuum
     /// that state's matrix was not assembled). Checked before every step:
     /// a solve whose residual reaches it (within a factor 2) is converged,
     /// wherever it lies.
-    double       roundoff_floor    = 0;
+    double roundoff_floor = 0;
+    /// The worst case of that rounding and of the residual's evaluation
+    /// (u ||(sum_j |K_ij U_j|)_i|| / ||F||): a residual that stops falling
+    /// below it is at the floor too.
+    double roundoff_bound = 0;
+    /// Why the last solve counts as converged: "tolerance", "round-off
+    /// floor" (|R|/|F| within 2 x roundoff_floor), "stagnation within the
+    /// round-off bound: ..." (it stopped falling below roundoff_bound); ""
+    /// when it did not converge.
+    std::string  convergence_test;
     unsigned int ic_clamped_points = 0;
 
     unsigned int continuation_stages = 0; ///< epsilon stages, all meshes
