@@ -29,16 +29,22 @@ foreach(target table_reader parameter_file)
   # the seed corpus; findings are written to the build tree too.
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/corpus_${corpus})
   file(MAKE_DIRECTORY ${scratch})
-  # The table reader runs without leak detection: HDF5 1.10 leaks the
-  # object-header cache entry of an object it fails to open in a damaged
-  # file (inside H5Dopen2; docs/robustness.md), which is not ours to free.
+  # The table reader runs without leak detection and with malloc
+  # returning null for absurd sizes, as it does outside AddressSanitizer:
+  # HDF5 1.10 leaks the object-header cache entry of an object it fails to
+  # open in a damaged file (inside H5Dopen2), and asks its allocator for
+  # whatever size a damaged header claims (inside H5C_protect), failing
+  # cleanly when it gets null (tests/fuzz/README.md). Neither is ours.
   set(leaks)
+  set(environment)
   if(target STREQUAL table_reader)
     set(leaks -detect_leaks=0)
+    set(environment ASAN_OPTIONS=allocator_may_return_null=1:detect_leaks=0)
   endif()
   add_test(NAME fuzz.${target}
     COMMAND fuzz_${target} -runs=2000 -max_total_time=60 -timeout=10 ${leaks}
             -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
             ${scratch} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
-  set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 300)
+  set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 300
+    ENVIRONMENT "${environment}")
 endforeach()
