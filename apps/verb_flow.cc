@@ -4,6 +4,9 @@
 
 #include <continuum/flow_scene.h>
 #include <continuum/flow_solver.h>
+#include <coupling/rheology_table.h>
+#include <coupling/run_cost.h>
+#include <coupling/timing.h>
 
 #include <iomanip>
 #include <iostream>
@@ -54,6 +57,7 @@ namespace cohflow::apps
       {
         return {"summary.json",
                 "summary.txt",
+                "cost.json",
                 "coverage.json",
                 "profile.*",
                 "solution.pvd",
@@ -83,6 +87,38 @@ namespace cohflow::apps
 
       int
       run(const RunContext &context) override
+      {
+        const auto        start     = coupling::Clock::now();
+        const double      cpu_start = coupling::process_cpu_seconds();
+        const int         code      = solve(context);
+        coupling::RunCost cost;
+        cost.cpu_seconds = dealii::Utilities::MPI::sum(
+          coupling::process_cpu_seconds() - cpu_start, MPI_COMM_WORLD);
+        cost.wall_seconds = coupling::seconds_since(start);
+        cost.ranks = dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD);
+        cost.calibration_cpu_seconds = calibration_cpu_seconds();
+        if (code != 2 &&
+            dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0)
+          coupling::write_run_cost(context.output.file("cost.json"), cost);
+        return code;
+      }
+
+    private:
+      FlowParameters parameters;
+
+      /// What the DEM cells behind the law's table cost (0: closed form).
+      double
+      calibration_cpu_seconds() const
+      {
+        const auto &model = parameters.rheology.model;
+        if (model.rfind("DEM table", 0) != 0)
+          return 0;
+        return coupling::total_cpu_seconds(
+          coupling::read_table(parameters.rheology.table.file));
+      }
+
+      int
+      solve(const RunContext &context)
       {
         if (parameters.rheology.model == "on the fly")
           {
@@ -126,9 +162,6 @@ namespace cohflow::apps
                     << std::endl;
         return 1;
       }
-
-    private:
-      FlowParameters parameters;
     };
   } // namespace
 

@@ -65,10 +65,12 @@ TEST(FlowVerification, ConstantCohesionPlugThickness)
   const double zp = coupling::constant_cohesion_plug_thickness(
     40, c.rho_b(), 9.81, c.theta(), 0.29);
   ASSERT_TRUE(s.converged) << s.diagnosis;
-  // The plug edge is where the FE stress crosses the yield stress, inside
-  // the cell with the kink of u: measured 2.7 % low with 32 cells, 0.3 %
-  // with 64 and 128 cells (zeta_p = 17.0 mm); 1 % at 64 cells.
-  EXPECT_NEAR(s.plug_thickness, zp, 0.01 * zp);
+  // The summary's plug is the equilibrium's exact edge. The solution's own
+  // (where the FE stress crosses the yield stress, inside the cell with the
+  // kink of u): measured 2.7 % low with 32 cells, 0.3 % with 64 and 128
+  // cells (zeta_p = 17.0 mm); 1 % at 64 cells.
+  EXPECT_NEAR(s.plug_thickness, zp, 1e-12 * zp);
+  EXPECT_NEAR(s.plug_thickness_from_solution, zp, 0.01 * zp);
   // The velocity matches the semi-analytic profile (kink at the plug edge:
   // O(H^1.5) convergence; 1e-3 relative at this resolution).
   EXPECT_LT(s.reference_l2_error.value(), 1e-3);
@@ -104,8 +106,10 @@ TEST(FlowVerification, VerticalChuteClosedForm)
   // The chute's largest u is on its centre line, in the plug's middle.
   EXPECT_EQ(s.names.velocity, "centre velocity");
   EXPECT_EQ(s.names.plug, "plug half-width");
-  // Plug half-width mu1 P/(rho_b g) = 9.85 mm to 1 % (stress crossing).
-  EXPECT_NEAR(s.plug_thickness, xc, 0.01 * xc);
+  // Plug half-width mu1 P/(rho_b g) = 9.85 mm: exact in the summary, to
+  // 1 % from the solution's stress crossing (9.91 mm).
+  EXPECT_NEAR(s.plug_thickness, xc, 1e-12 * xc);
+  EXPECT_NEAR(s.plug_thickness_from_solution, xc, 0.01 * xc);
   // Smooth profile apart from the kink at x_c: 1e-3 relative L2 at 32 cells.
   EXPECT_LT(s.reference_l2_error.value(), 1e-3);
   EXPECT_NEAR(s.surface_velocity,
@@ -127,8 +131,11 @@ TEST(FlowVerification, PressureDependentCohesionMatchesSemiAnalyticProfile)
   EXPECT_NEAR(s.surface_velocity,
               s.reference_surface_velocity,
               1e-3 * s.reference_surface_velocity);
-  // Plug edge located to 5 % (it sits where tau(0, p) = tan(theta) p).
-  EXPECT_NEAR(s.plug_thickness,
+  // Plug edge (where tau(0, p) = tan(theta) p): the summary's is the
+  // equilibrium's, the reference's is resolved to its grid (h/8000 = 5
+  // um); the solution's stress crossing to 5 % (measured 0.2 %).
+  EXPECT_NEAR(s.plug_thickness, s.reference_plug_thickness, 0.04 / 8000);
+  EXPECT_NEAR(s.plug_thickness_from_solution,
               s.reference_plug_thickness,
               0.05 * s.reference_plug_thickness);
   EXPECT_GT(s.plug_thickness, 0.1 * 0.04);
@@ -227,6 +234,12 @@ TEST(FlowVerification, AccurateSolutionsAtTheRoundOffFloorConverge)
       EXPECT_TRUE(s.converged_at_roundoff_floor);
       EXPECT_GT(s.final_residual, 100 * tolerance);
       EXPECT_LE(s.final_residual, 2 * s.roundoff_floor);
+      EXPECT_EQ(s.convergence_test, "round-off floor");
+      // The worst case of the rounding lies above its expected value and at
+      // most sqrt(3 n) = 8.7 times it for Q2 rows of n <= 25 entries
+      // (measured 3.4-3.5 on the planes).
+      EXPECT_GT(s.roundoff_bound, s.roundoff_floor);
+      EXPECT_LT(s.roundoff_bound, std::sqrt(3.0 * 25) * s.roundoff_floor);
       EXPECT_NE(s.diagnosis.find("converged to the round-off floor ("),
                 std::string::npos)
         << s.diagnosis;
@@ -290,4 +303,59 @@ TEST(FlowVerification, LineSearchOnThePotentialGivesTheSameSolution)
               residual.surface_velocity,
               1e-6 * residual.surface_velocity);
   EXPECT_NEAR(energy.plug_thickness, residual.plug_thickness, 1e-9);
+}
+
+TEST(FlowVerification, RegularizationErrorEstimateIsTheErrorNoMeshRemoves)
+{
+  // The regularized law's exact 1D profile against the unregularized one
+  // is the error a solution keeps as the mesh is refined; where it
+  // dominates, the estimate is the measured L2 error against the
+  // semi-analytic profile. Measured (8 coarse cells; estimate / measured):
+  // default plane at epsilon = 1e-3, 8.94e-6 / 8.11e-6 (3 refinements),
+  // 8.94e-6 / 9.3e-6 (5); near arrest by depth (h = 9 mm), 1.13e-2 /
+  // 1.11e-2 and 1.13e-2 / 1.13e-2. 25 % either way covers the mesh's share
+  // at 3 refinements.
+  auto c = cohesive_plane_case(1.0);
+  for (const double depth : {0.04, 0.009})
+    {
+      SCOPED_TRACE("depth " + std::to_string(depth));
+      c.problem.geometry.depth = depth;
+      const auto s             = c.run();
+      ASSERT_TRUE(s.regularization_error.has_value());
+      const double ratio =
+        *s.regularization_error / s.reference_l2_error.value();
+      EXPECT_GT(ratio, 0.8);
+      EXPECT_LT(ratio, 1.25);
+      // Above the stated accuracy 1e-3 a warning; below it, a note that
+      // the regularization is most of the error.
+      const bool warned =
+        s.diagnosis.find("warning: the regularization") != std::string::npos;
+      EXPECT_EQ(warned, *s.regularization_error > 1e-3) << s.diagnosis;
+      EXPECT_NE(s.diagnosis.find("the regularization (epsilon = 0.001) alone "
+                                 "changes the profile by"),
+                std::string::npos)
+        << s.diagnosis;
+    }
+  // Linear in epsilon (the plug creeps at epsilon sigma / tau_y, the
+  // sheared zone moves by O(epsilon) where its rate is O(epsilon)):
+  // measured 8.94e-6 and 9.09e-8 at 1e-3 and 1e-5 on the default plane.
+  c.problem.geometry.depth        = 0.04;
+  const auto coarse               = c.run();
+  c.problem.solver.regularization = 1e-5;
+  const auto   fine               = c.run();
+  const double decades =
+    std::log10(*coarse.regularization_error / *fine.regularization_error);
+  EXPECT_NEAR(decades, 2, 0.1);
+  // The channel has no 1D equilibrium: the plug's creep bound.
+  auto channel                                      = c;
+  channel.problem.geometry.scene                    = "inclined channel";
+  channel.problem.geometry.half_width               = 0.04;
+  channel.problem.discretization.coarse_cells       = 2;
+  channel.problem.discretization.global_refinements = 2;
+  channel.problem.discretization.adaptive_cycles    = 0;
+  channel.problem.solver.regularization             = 1e-3;
+  const auto ch                                     = channel.run();
+  ASSERT_TRUE(ch.regularization_error.has_value());
+  EXPECT_DOUBLE_EQ(*ch.regularization_error,
+                   1e-3 * ch.plug_thickness / ch.surface_velocity);
 }
