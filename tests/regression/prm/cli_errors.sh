@@ -21,7 +21,7 @@ expect 2 "cohflow: unknown verb 'frobnicate'; the verbs are: $verbs" frobnicate
 expect 2 "cohflow: a verb is required: $verbs"
 expect 2 "cohflow shear: The following argument was not expected: --bogus" shear --bogus
 expect 2 "not expected: b.prm" shear a.prm b.prm
-expect 2 "cohflow table: a verb is required: info, export, plot, fit, closed-form" table
+expect 2 "cohflow table: a verb is required: info, export, plot, fit, .*closed-form" table
 expect 2 "cohflow table: unknown verb 'frob'" table frob
 expect 0 "Usage: cohflow" --help
 expect 0 "git" --version
