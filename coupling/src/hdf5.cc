@@ -258,8 +258,16 @@ namespace cohflow::coupling::hdf5
       // A damaged shape can claim more elements than the file holds
       // (gigabytes from a flipped byte): the tables are written
       // uncompressed, so their data occupy at least n elements of storage.
-      const hsize_t stored = H5Dget_storage_size(set.id());
-      if (n > 0 && (n > stored || stored / n < H5Tget_size(type.id())))
+      // The storage size is read from the header too: it must fit in the
+      // file.
+      const hsize_t stored    = H5Dget_storage_size(set.id());
+      hsize_t       file_size = 0;
+      {
+        const Handle file(H5Iget_file_id(set.id()), H5Fclose);
+        H5Fget_filesize(file.id(), &file_size);
+      }
+      if (n > 0 && (n > stored || stored / n < H5Tget_size(type.id()) ||
+                    stored > file_size))
         fail("dataset '" + name + "' claims " + std::to_string(n) +
              " elements but stores " + std::to_string(stored) +
              " bytes (corrupt)");

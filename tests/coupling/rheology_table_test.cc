@@ -326,26 +326,30 @@ TEST(RheologyTable, EveryKthNodeKeepsBothEnds)
   EXPECT_EQ(every_kth_node(4, 10), (std::vector<std::size_t>{0, 3}));
 }
 
-// Found by the table-reader fuzzer (tests/fuzz/): a damaged dataset shape
-// claiming 33 GB of doubles. It must be refused as corrupt before the
-// reader allocates anything of that size.
+// Found by the table-reader fuzzer (tests/fuzz/): damaged dataset headers
+// claiming 33 GB of doubles, and a storage size larger than the file. Each
+// must be refused as corrupt before the reader allocates anything of that
+// size.
 TEST(RheologyTable, RefusesADatasetLargerThanTheFile)
 {
-  const fs::path file =
-    fs::path(COHFLOW_SOURCE_DIR) / "tests/coupling/data/table_huge_shape.h5";
-  ASSERT_TRUE(fs::exists(file));
-  try
+  for (const char *name : {"table_huge_shape.h5", "table_huge_storage.h5"})
     {
-      (void)read_table(file);
-      FAIL() << "a damaged table was read";
-    }
-  catch (const std::bad_alloc &)
-    {
-      FAIL() << "the reader tried to allocate the damaged size";
-    }
-  catch (const std::runtime_error &e)
-    {
-      EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos)
-        << e.what();
+      const fs::path file =
+        fs::path(COHFLOW_SOURCE_DIR) / "tests/coupling/data" / name;
+      ASSERT_TRUE(fs::exists(file));
+      try
+        {
+          (void)read_table(file);
+          ADD_FAILURE() << name << ": a damaged table was read";
+        }
+      catch (const std::bad_alloc &)
+        {
+          ADD_FAILURE() << name << ": the reader tried to allocate it";
+        }
+      catch (const std::runtime_error &e)
+        {
+          EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos)
+            << name << ": " << e.what();
+        }
     }
 }
