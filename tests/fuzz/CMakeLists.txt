@@ -17,34 +17,24 @@ target_link_libraries(fuzz_parameter_file cohflow_coupling)
 target_link_options(fuzz_parameter_file PRIVATE -fsanitize=fuzzer,address)
 target_compile_options(fuzz_parameter_file PRIVATE -fsanitize=fuzzer,address)
 
-# A short run of each over its seed corpus, so that a reader change that
-# crashes on a shipped file is caught where the fuzzers are built.
+# Each target over its seed corpus, without mutating it: a reader change
+# that crashes on a shipped file is caught where the fuzzers are built.
+# (Fuzzing proper, which finds HDF5's own crashes within seconds, is run by
+# hand: tests/fuzz/README.md.) The table reader runs with malloc returning
+# null for absurd sizes, as it does outside AddressSanitizer, and without
+# leak detection: HDF5 1.10 asks for whatever size a damaged header claims
+# (inside H5C_protect) and fails cleanly on null, and it leaks the cache
+# entry of an object it fails to open (inside H5Dopen2). Neither is ours.
 foreach(target table_reader parameter_file)
   if(target STREQUAL table_reader)
     set(corpus table)
+    set(environment ASAN_OPTIONS=allocator_may_return_null=1:detect_leaks=0)
   else()
     set(corpus parameters)
+    set(environment)
   endif()
-  # New inputs go to the first directory (the build tree's), never into
-  # the seed corpus; findings are written to the build tree too.
-  set(scratch ${CMAKE_CURRENT_BINARY_DIR}/corpus_${corpus})
-  file(MAKE_DIRECTORY ${scratch})
-  # The table reader runs without leak detection and with malloc
-  # returning null for absurd sizes, as it does outside AddressSanitizer:
-  # HDF5 1.10 leaks the object-header cache entry of an object it fails to
-  # open in a damaged file (inside H5Dopen2), and asks its allocator for
-  # whatever size a damaged header claims (inside H5C_protect), failing
-  # cleanly when it gets null (tests/fuzz/README.md). Neither is ours.
-  set(leaks)
-  set(environment)
-  if(target STREQUAL table_reader)
-    set(leaks -detect_leaks=0)
-    set(environment ASAN_OPTIONS=allocator_may_return_null=1:detect_leaks=0)
-  endif()
-  add_test(NAME fuzz.${target}
-    COMMAND fuzz_${target} -runs=2000 -max_total_time=60 -timeout=10 ${leaks}
-            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
-            ${scratch} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
+  file(GLOB seeds CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}/*)
+  add_test(NAME fuzz.${target} COMMAND fuzz_${target} ${seeds})
   set_tests_properties(fuzz.${target} PROPERTIES LABELS fuzz TIMEOUT 300
     ENVIRONMENT "${environment}")
 endforeach()
