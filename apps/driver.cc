@@ -35,23 +35,6 @@ namespace cohflow::apps
         std::cerr << "cohflow: " << message << std::endl;
     }
 
-    std::string
-    parameters_text(const dealii::ParameterHandler &prm)
-    {
-      std::ostringstream out;
-      prm.print_parameters(out, dealii::ParameterHandler::ShortPRM);
-      return out.str();
-    }
-
-    std::string
-    read_file(const std::filesystem::path &file)
-    {
-      std::ifstream      in(file);
-      std::ostringstream content;
-      content << in.rdbuf();
-      return content.str();
-    }
-
     coupling::ExistingResults
     policy(const DriverOptions &options)
     {
@@ -176,9 +159,8 @@ namespace cohflow::apps
         return {};
       const auto used = output.file("parameters.prm");
       if (std::filesystem::exists(used))
-        if (const auto differences = parameter_differences(read_file(used),
-                                                           texts.used,
-                                                           texts.defaults);
+        if (const auto differences = parameter_differences(
+              coupling::read_text(used), texts.used, texts.defaults);
             !differences.empty())
           return {Preparation::refused,
                   "cannot resume in '" + dir.string() +

@@ -409,4 +409,12 @@ namespace cohflow::apps
         out << (line.rfind("  ", 0) == 0 ? line.substr(2) : line) << "\n";
     return out.str();
   }
+
+  std::string
+  parameters_text(const dealii::ParameterHandler &prm)
+  {
+    std::ostringstream out;
+    prm.print_parameters(out, dealii::ParameterHandler::ShortPRM);
+    return out.str();
+  }
 } // namespace cohflow::apps

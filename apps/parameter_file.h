@@ -94,6 +94,11 @@ namespace cohflow::apps
   const std::map<std::string, std::string> &
   values_before_they_existed();
 
+  /// The parameters in effect, in ShortPRM syntax (what a run records
+  /// in its parameters.prm and --resume compares).
+  std::string
+  parameters_text(const dealii::ParameterHandler &prm);
+
   /// "a/b" for a subsection path.
   std::string
   join(const std::vector<std::string> &subsection);

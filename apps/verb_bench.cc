@@ -32,15 +32,6 @@ namespace cohflow::apps
 {
   namespace
   {
-    std::string
-    read_text(const std::filesystem::path &file)
-    {
-      std::ifstream      in(file);
-      std::ostringstream text;
-      text << in.rdbuf();
-      return text.str();
-    }
-
     std::unique_ptr<Verb>
     verb_named(const std::string &name)
     {
@@ -48,14 +39,6 @@ namespace cohflow::apps
         if (v->name() == name)
           return std::move(v);
       throw std::logic_error("no verb " + name);
-    }
-
-    std::string
-    parameters_text(const dealii::ParameterHandler &prm)
-    {
-      std::ostringstream out;
-      prm.print_parameters(out, dealii::ParameterHandler::ShortPRM);
-      return out.str();
     }
 
     /// A quantity of a run's summary.json: a shear run's steady-state
@@ -266,7 +249,8 @@ namespace cohflow::apps
                       const std::filesystem::path &dir) const
       {
         const auto used = dir / "parameters.prm";
-        return std::filesystem::exists(used) && read_text(used) == point.text;
+        return std::filesystem::exists(used) &&
+               coupling::read_text(used) == point.text;
       }
 
       /// Runs (or resumes) the point's scene; the verb's exit code.
@@ -378,7 +362,7 @@ namespace cohflow::apps
         p.cpu_seconds   = cost.cpu_seconds;
         if (parameters.study.with_calibration_cost)
           p.cpu_seconds += cost.calibration_cpu_seconds;
-        const std::string summary = read_text(summary_file);
+        const std::string summary = coupling::read_text(summary_file);
         p.flag                    = untrusted(summary);
         for (const auto &q : parameters.study.quantities)
           try
@@ -479,8 +463,8 @@ namespace cohflow::apps
       std::ostringstream out;
       out << "CPU       " << first_line_with("/proc/cpuinfo", "model name")
           << "\ncores     " << sysconf(_SC_NPROCESSORS_ONLN) << "\nload      "
-          << read_text("/proc/loadavg") << "build     " << COHFLOW_BUILD_FLAGS
-          << "\n";
+          << coupling::read_text("/proc/loadavg") << "build     "
+          << COHFLOW_BUILD_FLAGS << "\n";
       print_info(out);
       return out.str();
     }
@@ -514,7 +498,7 @@ namespace cohflow::apps
           if (!context.quiet)
             std::cout << "bench: " << program << std::endl;
           const int         status = std::system(command.str().c_str());
-          const std::string output = read_text(console);
+          const std::string output = coupling::read_text(console);
           std::filesystem::remove(console);
           if (status != 0)
             throw std::runtime_error(program + " failed: " + output);

@@ -135,17 +135,17 @@ namespace cohflow::coupling
     });
   }
 
+  std::string
+  read_text(const fs::path &file)
+  {
+    std::ifstream      in(file, std::ios::binary);
+    std::ostringstream content;
+    content << in.rdbuf();
+    return content.str();
+  }
+
   namespace
   {
-    std::string
-    read_text(const fs::path &file)
-    {
-      std::ifstream      in(file, std::ios::binary);
-      std::ostringstream content;
-      content << in.rdbuf();
-      return content.str();
-    }
-
     std::string
     host_name()
     {

@@ -50,6 +50,10 @@ namespace cohflow::coupling
     const std::filesystem::path                              &target,
     const std::function<void(const std::filesystem::path &)> &write);
 
+  /// The whole of @p file as text; empty if it cannot be read.
+  std::string
+  read_text(const std::filesystem::path &file);
+
   /// write_atomically() for a text file.
   void
   write_text_atomically(const std::filesystem::path &target,
