@@ -35,7 +35,7 @@ endif()
 # until both hold, so the test does not depend on the machine's speed.
 set(killed ${OUT}/killed)
 set(interrupted FALSE)
-foreach(timeout 3 4 6 8 11 15 20 30)
+foreach(timeout 1 2 3 4 6 8 11 15 20 30)
   file(REMOVE_RECURSE ${killed})
   execute_process(COMMAND ${COHFLOW} calibrate ${PRM} --output ${killed} --quiet
     TIMEOUT ${timeout} RESULT_VARIABLE rc ERROR_QUIET)
