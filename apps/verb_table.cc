@@ -6,6 +6,9 @@
 // table is refused with exit code 2 and one clear message.
 // `cohflow table fit T.h5 --output F.h5`: (re)fit the closed forms on the
 // points a table has (a campaign still running or stopped part-way).
+// `cohflow table upgrade OLD.h5 --output NEW.h5`: rewrite a table of
+// HDF5's earliest format (no metadata checksums; other verbs refuse it)
+// in the checksummed one: the same contents, last written now.
 // `cohflow table closed-form OUT.h5`: a table in the same format holding the
 // paper's closed-form law at grid points (not DEM data; docs/flow.md).
 
@@ -52,6 +55,9 @@ namespace cohflow::apps
       // subsample: keep every k-th node of each axis (and the last)
       std::size_t         I_every = 1, eta_every = 1;
       std::vector<double> I_values, eta_values; // or these nodes
+      // upgrade: read a table of the format without checksums
+      coupling::FormatWithoutChecksums old_format =
+        coupling::FormatWithoutChecksums::refuse;
     };
 
     /// The indices of @p axis to keep: the nodes at @p values if any
@@ -96,7 +102,7 @@ namespace cohflow::apps
         }
       try
         {
-          return action(coupling::read_table(o.table));
+          return action(coupling::read_table(o.table, o.old_format));
         }
       catch (const coupling::TableError &e)
         {
@@ -258,6 +264,19 @@ namespace cohflow::apps
     }
 
     int
+    upgrade(const TableOptions &o, const coupling::RheologyTable &t)
+    {
+      if (o.output.empty())
+        throw coupling::OutputError("upgrade needs --output FILE.h5");
+      refuse_existing(o.output, o.force);
+      coupling::write_table(o.output, t);
+      std::cout << "wrote " << o.output.string()
+                << " (the same table, in HDF5's checksummed format)"
+                << std::endl;
+      return 0;
+    }
+
+    int
     closed_form(const TableOptions &o)
     {
       if (dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) != 0)
@@ -300,7 +319,9 @@ namespace cohflow::apps
   {
     static TableOptions o; // lives as long as the parse
     auto               *table = cli.add_subcommand(
-      "table", "inspect a rheology table: info, export --csv, plot, fit");
+      "table",
+      "inspect a rheology table: info, export --csv, plot, fit, subsample, "
+                    "upgrade, closed-form");
     table->require_subcommand(1);
 
     auto *info = table->add_subcommand("info", "summarize a rheology table");
@@ -383,6 +404,21 @@ namespace cohflow::apps
     sub->callback([&exit_code] {
       exit_code = with_table(o, [](const coupling::RheologyTable &t) {
         return subsample(o, t);
+      });
+    });
+
+    auto *up = table->add_subcommand(
+      "upgrade",
+      "rewrite a table of HDF5's earliest format (no metadata checksums, "
+      "refused by the other verbs) in the checksummed one; read it only if "
+      "you trust it");
+    up->add_option("table", o.table, "rheology table (.h5)");
+    up->add_option("-o,--output", o.output, "table to write (.h5)");
+    up->add_flag("--force", o.force, "overwrite an existing file");
+    up->callback([&exit_code] {
+      o.old_format = coupling::FormatWithoutChecksums::read;
+      exit_code    = with_table(o, [](const coupling::RheologyTable &t) {
+        return upgrade(o, t);
       });
     });
 

@@ -4,8 +4,11 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <fstream>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <utility>
 
 namespace cohflow::coupling::hdf5
@@ -38,6 +41,72 @@ namespace cohflow::coupling::hdf5
       H5Tset_size(type.id(), std::max<std::size_t>(1, length));
       H5Tset_strpad(type.id(), H5T_STR_NULLPAD);
       return type;
+    }
+
+    // Bob Jenkins' lookup3 hash of bytes (hashlittle, 2006, public domain),
+    // byte by byte as HDF5 computes its metadata checksums.
+    std::uint32_t
+    lookup3(const unsigned char *key, std::size_t length)
+    {
+      const auto rot = [](std::uint32_t x, int k) {
+        return (x << k) | (x >> (32 - k));
+      };
+      std::uint32_t a, b, c;
+      a = b = c       = 0xdeadbeef + std::uint32_t(length);
+      const auto word = [&key](std::size_t at, std::size_t n) {
+        std::uint32_t w = 0;
+        for (std::size_t k = 0; k < n; ++k)
+          w += std::uint32_t(key[at + k]) << (8 * k);
+        return w;
+      };
+      while (length > 12)
+        {
+          a += word(0, 4);
+          b += word(4, 4);
+          c += word(8, 4);
+          a -= c, a ^= rot(c, 4), c += b;
+          b -= a, b ^= rot(a, 6), a += c;
+          c -= b, c ^= rot(b, 8), b += a;
+          a -= c, a ^= rot(c, 16), c += b;
+          b -= a, b ^= rot(a, 19), a += c;
+          c -= b, c ^= rot(b, 4), b += a;
+          length -= 12;
+          key += 12;
+        }
+      if (length == 0)
+        return c;
+      a += word(0, std::min<std::size_t>(length, 4));
+      if (length > 4)
+        b += word(4, std::min<std::size_t>(length - 4, 4));
+      if (length > 8)
+        c += word(8, length - 8);
+      c ^= b, c -= rot(b, 14);
+      a ^= c, a -= rot(c, 11);
+      b ^= a, b -= rot(a, 25);
+      c ^= b, c -= rot(b, 16);
+      a ^= c, a -= rot(c, 4);
+      b ^= a, b -= rot(a, 14);
+      c ^= b, c -= rot(b, 24);
+      return c;
+    }
+
+    // H5Fget_file_image (HDF5 1.10.8) clears the superblock's "open for
+    // writing" flag in the image without updating the superblock's
+    // checksum, so HDF5 refuses the image it wrote. Recompute it: a
+    // version 2 or 3 superblock is 12 bytes, four addresses, then the
+    // checksum of all that.
+    void
+    reseal_superblock(std::string &image)
+    {
+      const auto *bytes = reinterpret_cast<const unsigned char *>(image.data());
+      if (image.size() < 12 || (bytes[8] != 2 && bytes[8] != 3))
+        return;
+      const std::size_t covered = 12 + 4 * std::size_t(bytes[9]);
+      if (image.size() < covered + 4)
+        return;
+      const std::uint32_t sum = lookup3(bytes, covered);
+      for (int k = 0; k < 4; ++k)
+        image[covered + k] = char((sum >> (8 * k)) & 0xff);
     }
 
     herr_t
@@ -446,18 +515,45 @@ namespace cohflow::coupling::hdf5
     return value;
   }
 
+  std::optional<int>
+  superblock_version(const std::filesystem::path &path)
+  {
+    // HDF5 looks for its signature at 0, 512, 1024, 2048, ... (after a
+    // user block).
+    static constexpr char signature[] = "\x89HDF\r\n\x1a\n";
+    std::ifstream         in(path, std::ios::binary);
+    std::error_code       ec;
+    const auto            size = std::filesystem::file_size(path, ec);
+    for (std::uintmax_t at = 0; in && !ec && at + 9 <= size;
+         at                = at == 0 ? 512 : 2 * at)
+      {
+                       char head[9] = {};
+                       if (!in.seekg(std::streamoff(at)) || !in.read(head, sizeof head))
+          break;
+        if (std::equal(head, head + 8, signature))
+          return static_cast<unsigned char>(head[8]);
+      }
+    return std::nullopt;
+  }
+
   // The file is built in memory (the core driver, no backing store) and
   // written by close() with an ordinary checked write: HDF5 never writes
   // to disk itself, so a full disk cannot leave it a file that it fails to
   // flush on every close, which crashed the process at exit (in H5F's
-  // close callback at MPI_Finalize).
+  // close callback at MPI_Finalize). The 1.8 format and later checksum
+  // every metadata block (superblock, object headers and the attributes
+  // in them, B-trees, heaps): a damaged file is refused by HDF5 instead
+  // of decoded, which the earliest format, without checksums, cannot do
+  // (docs/robustness.md).
   File
   File::create(const std::filesystem::path &path)
   {
     silence_hdf5();
     const Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     if (access.id() < 0 ||
-        H5Pset_fapl_core(access.id(), 1 << 20, /*backing_store=*/0) < 0)
+        H5Pset_fapl_core(access.id(), 1 << 20, /*backing_store=*/0) < 0 ||
+        H5Pset_libver_bounds(access.id(), H5F_LIBVER_V18, H5F_LIBVER_LATEST) <
+          0)
       throw Error("cannot set up HDF5 file '" + path.string() + "'");
     auto file = std::make_shared<const Handle>(
       H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id()),
@@ -533,6 +629,7 @@ namespace cohflow::coupling::hdf5
             H5Fget_file_image(file_handle->id(), image.data(), image.size()) !=
               size)
           fail("cannot take the file's image");
+        reseal_superblock(image);
         write_file(target, image); // OutputError: the environment's fault
         target.clear();
       }

@@ -624,11 +624,20 @@ namespace cohflow::coupling
   }
 
   RheologyTable
-  read_table(const std::filesystem::path &path)
+  read_table(const std::filesystem::path &path,
+             FormatWithoutChecksums       old_format)
   {
     const std::string name = "'" + path.string() + "'";
     if (!std::filesystem::exists(path))
       throw TableError("rheology table " + name + " does not exist");
+    if (const auto version = hdf5::superblock_version(path);
+        old_format == FormatWithoutChecksums::refuse && version && *version < 2)
+      throw TableError(
+        "the rheology table " + name +
+        " is in HDF5's earliest format, whose metadata have no checksums "
+        "(a damaged file of it can crash HDF5 instead of being refused); "
+        "if you trust it, convert it with `cohflow table upgrade " +
+        path.string() + " --output NEW.h5`");
     try
       {
         const auto file = hdf5::File::open(path);

@@ -444,6 +444,59 @@ TEST(RheologyTable, EveryKthNodeKeepsBothEnds)
 // claiming 33 GB of doubles, and a storage size larger than the file. Each
 // must be refused as corrupt before the reader allocates anything of that
 // size.
+// HDF5's earliest format has no metadata checksums: a damaged file of it
+// can crash HDF5 (docs/robustness.md), so it is refused before HDF5 sees
+// it, saying how to upgrade it; upgraded, it is the same table, and a
+// table cohflow writes is of the checksummed format.
+TEST(RheologyTable, RefusesTheFormatWithoutChecksumsAndUpgradesIt)
+{
+  const fs::path old_file = fs::path(COHFLOW_SOURCE_DIR) /
+                            "tests/coupling/data/table_earliest_format.h5";
+  ASSERT_EQ(hdf5::superblock_version(old_file), 0);
+  try
+    {
+      (void)read_table(old_file);
+      ADD_FAILURE() << "a table without checksums was read";
+    }
+  catch (const TableError &e)
+    {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("no checksums"), std::string::npos) << what;
+      EXPECT_NE(what.find("cohflow table upgrade"), std::string::npos) << what;
+      EXPECT_NE(what.find(old_file.string()), std::string::npos) << what;
+    }
+  const auto     old_table = read_table(old_file, FormatWithoutChecksums::read);
+  const fs::path upgraded  = scratch("upgraded.h5");
+  write_table(upgraded, old_table);
+  ASSERT_EQ(hdf5::superblock_version(upgraded), 2);
+  const auto table = read_table(upgraded);
+  EXPECT_EQ(table_csv(table), table_csv(old_table));
+  EXPECT_EQ(table.fits().size(), old_table.fits().size());
+}
+
+// The superblock checksum cohflow recomputes (HDF5 1.10.8's file image
+// leaves a stale one) is HDF5's: the file reopens. A flipped byte in the
+// superblock, or in the root group's object header (where the attributes
+// whose decoding crashed HDF5 live), is refused by HDF5, not decoded.
+TEST(RheologyTable, IsRefusedByHDF5WhenItsMetadataAreDamaged)
+{
+  const fs::path file = scratch("damaged_metadata.h5");
+  write_table(file, sample_table());
+  ASSERT_NO_THROW((void)read_table(file));
+  const std::string bytes = read_text(file);
+  std::uint64_t     root  = 0; // superblock v2: its address at byte 36
+  for (int k = 7; k >= 0; --k)
+    root = (root << 8) | static_cast<unsigned char>(bytes[36 + k]);
+  ASSERT_EQ(bytes.substr(root, 4), "OHDR");
+  for (const std::uint64_t at : {std::uint64_t(21), root + 24})
+    {
+      std::string damaged = bytes;
+      damaged[at] ^= 0x01;
+      std::ofstream(file, std::ios::binary | std::ios::trunc) << damaged;
+      EXPECT_THROW((void)read_table(file), TableError) << "byte " << at;
+    }
+}
+
 TEST(RheologyTable, RefusesADatasetLargerThanTheFile)
 {
   for (const char *name : {"table_huge_shape.h5", "table_huge_storage.h5"})
@@ -453,7 +506,9 @@ TEST(RheologyTable, RefusesADatasetLargerThanTheFile)
       ASSERT_TRUE(fs::exists(file));
       try
         {
-          (void)read_table(file);
+          // Tables of the format without checksums: `table upgrade`'s
+          // reading still checks every dataset's size.
+          (void)read_table(file, FormatWithoutChecksums::read);
           ADD_FAILURE() << name << ": a damaged table was read";
         }
       catch (const std::bad_alloc &)

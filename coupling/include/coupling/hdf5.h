@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -146,6 +147,13 @@ namespace cohflow::coupling::hdf5
     std::shared_ptr<Handle>            handle;
     std::string                        path;
   };
+
+  /// The version of @p path's HDF5 superblock, read from its bytes without
+  /// letting HDF5 decode the file; none if it has no HDF5 signature. From
+  /// version 2 (the 1.8 format, which File::create writes) every metadata
+  /// block carries a checksum.
+  std::optional<int>
+  superblock_version(const std::filesystem::path &path);
 
   class File : public Group
   {

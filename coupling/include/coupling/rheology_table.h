@@ -278,10 +278,20 @@ namespace cohflow::coupling
   void
   write_table(const std::filesystem::path &path, const RheologyTable &table);
 
+  /// Tables written before cohflow wrote HDF5's checksummed format: HDF5
+  /// decodes their metadata unchecked, and a damaged one can crash it.
+  enum class FormatWithoutChecksums
+  {
+    refuse, ///< with a message saying how to upgrade it
+    read    ///< `cohflow table upgrade` only: the user vouches for the file
+  };
+
   /// Reads a table. Throws TableError naming the file for a missing,
   /// non-HDF5, truncated or foreign file, or one with missing pieces.
   RheologyTable
-  read_table(const std::filesystem::path &path);
+  read_table(
+    const std::filesystem::path &path,
+    FormatWithoutChecksums       old_format = FormatWithoutChecksums::refuse);
 
   /// One line per grid point: targets, status, counts, then mean, std and
   /// standard error of every table field.
