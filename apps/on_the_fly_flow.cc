@@ -407,9 +407,7 @@ namespace cohflow::apps
     outcome             = unusable.empty() ?
                             "settled: every query answered from the table" :
                             "settled, with queries on unusable cells";
-    if (is_root())
-      coupling::write_text_atomically(context.output.file("on_the_fly.json"),
-                                      rounds_json());
+    write_rounds();
     std::size_t cells = 0;
     double      cpu   = 0;
     for (const auto &r : rounds)
@@ -447,12 +445,20 @@ namespace cohflow::apps
   OnTheFlyCalibration::stop(const std::string &why)
   {
     outcome = why;
+    write_rounds();
     if (is_root())
-      {
+      std::cerr << "cohflow flow: on the fly: " << why << std::endl;
+    return interrupted ? interrupted_exit_code() : 1;
+  }
+
+  void
+  OnTheFlyCalibration::write_rounds() const
+  {
+    // Rank 0 writes; a failed write stops every rank with its reason.
+    continuum::all_ranks_or_none([&] {
+      if (is_root())
         coupling::write_text_atomically(context.output.file("on_the_fly.json"),
                                         rounds_json());
-        std::cerr << "cohflow flow: on the fly: " << why << std::endl;
-      }
-    return interrupted ? interrupted_exit_code() : 1;
+    });
   }
 } // namespace cohflow::apps

@@ -82,6 +82,9 @@ namespace cohflow::apps
     report_round(const Round &round, std::size_t n) const;
     std::string
     rounds_json() const;
+    /// on_the_fly.json, written by rank 0; collective.
+    void
+    write_rounds() const;
     int
     finish(const continuum::FlowSummary     &summary,
            const coupling::OnTheFlyRheology &law);

@@ -12,7 +12,9 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <regex>
+#include <set>
 #include <sstream>
 
 namespace cohflow::apps
@@ -199,10 +201,10 @@ namespace cohflow::apps
         throw nothing_set(file, verb);
     }
 
-    /// The number of values a JSON parameter file sets (its leaves); 0
-    /// for one that is not valid JSON (deal.II's parser then says why).
-    std::size_t
-    n_json_values(const std::filesystem::path &file)
+    /// A JSON parameter file's tree; none for one that is not valid JSON
+    /// (deal.II's parser then says why).
+    std::optional<boost::property_tree::ptree>
+    json_tree(const std::filesystem::path &file)
     {
       boost::property_tree::ptree tree;
       try
@@ -211,19 +213,53 @@ namespace cohflow::apps
         }
       catch (const boost::property_tree::json_parser_error &)
         {
-          return 0;
+          return std::nullopt;
         }
-      std::size_t                                              n = 0;
-      std::function<void(const boost::property_tree::ptree &)> count =
-        [&](const boost::property_tree::ptree &node) {
-          if (node.empty())
-            ++n;
-          for (const auto &child : node)
-            count(child.second);
-        };
+      return tree;
+    }
+
+    /// The number of values @p tree sets (its leaves).
+    std::size_t
+    n_json_values(const boost::property_tree::ptree &tree)
+    {
+      std::size_t n = 0;
       for (const auto &child : tree)
-        count(child.second);
+        n += child.second.empty() ? 1 : n_json_values(child.second);
       return n;
+    }
+
+    /// "Subsection/Entry" of the first key set twice in one object of
+    /// @p tree ("" if none): JSON allows it, and only the last would count.
+    std::string
+    repeated_json_key(const boost::property_tree::ptree &tree,
+                      const std::string                 &path = "")
+    {
+      std::set<std::string> seen;
+      for (const auto &[key, child] : tree)
+        {
+          const std::string here = path.empty() ? key : path + "/" + key;
+          if (!seen.insert(key).second)
+            return here;
+          if (const auto inner = repeated_json_key(child, here); !inner.empty())
+            return inner;
+        }
+      return "";
+    }
+
+    void
+    refuse_empty_or_repeated_json_values(const std::filesystem::path &file,
+                                         const std::string           &verb)
+    {
+      const auto tree = json_tree(file);
+      if (!tree)
+        return;
+      if (n_json_values(*tree) == 0)
+        throw nothing_set(file, verb);
+      if (const auto key = repeated_json_key(*tree); !key.empty())
+        throw ParameterFileError("parameter file '" + file.string() + "': '" +
+                                 key +
+                                 "' is set twice; only the last would "
+                                 "count: keep one");
     }
   } // namespace
 
@@ -271,8 +307,8 @@ namespace cohflow::apps
                                "' does not exist or is not a file");
     if (file.extension() != ".json")
       refuse_empty_or_repeated_entries(file, verb);
-    else if (n_json_values(file) == 0 && !std::filesystem::is_empty(file))
-      throw nothing_set(file, verb); // an empty file is not JSON: below
+    else if (!std::filesystem::is_empty(file)) // an empty one: below
+      refuse_empty_or_repeated_json_values(file, verb);
     try
       {
         prm.parse_input(file.string(),

@@ -257,7 +257,9 @@ namespace cohflow::coupling
   GravityFlowRunner::save_checkpoint() const
   {
     write_atomically(checkpoint_.file, [&](const std::filesystem::path &tmp) {
-      std::ofstream out(tmp, std::ios::binary);
+      // Built in memory, written by the checked write (open, write and
+      // close each checked, as every output file).
+      std::ostringstream out(std::ios::binary);
       dem::binary::write_tag(out, checkpoint_tag);
       dem::binary::write(out, settings_.record_interval);
       dem::binary::write(out, wall_seconds());
@@ -280,10 +282,7 @@ namespace cohflow::coupling
           averager_->save(out);
         }
       dem::binary::write_tag(out, "end gravity flow run");
-      out.flush();
-      if (!out)
-        throw WriteError("cannot write the checkpoint " + tmp.string() + ": " +
-                         std::strerror(errno));
+      write_file(tmp, out.str());
     });
   }
 

@@ -211,8 +211,11 @@ namespace cohflow::coupling
       const fs::path own =
         lock.string() + "." + std::to_string(getpid()) + ".new";
       write_text_atomically(own, content);
-      const int linked = ::link(own.c_str(), lock.c_str());
-      const int error  = errno;
+      // Test hook: COHFLOW_NO_HARD_LINKS set, link() fails as on a file
+      // system without hard links, so that tests reach the O_EXCL path.
+      const bool no_links = std::getenv("COHFLOW_NO_HARD_LINKS") != nullptr;
+      const int  linked   = no_links ? -1 : ::link(own.c_str(), lock.c_str());
+      const int  error    = no_links ? EPERM : errno;
       fs::remove(own);
       if (linked == 0)
         return true;

@@ -178,7 +178,9 @@ namespace cohflow::coupling
         extra_bytes = out.str();
       }
     write_atomically(checkpoint.file, [&](const std::filesystem::path &tmp) {
-      std::ofstream out(tmp, std::ios::binary);
+      // Built in memory, written by the checked write (open, write and
+      // close each checked, as every output file).
+      std::ostringstream out(std::ios::binary);
       dem::binary::write_tag(out, checkpoint_tag);
       dem::binary::write(out, parameters.seed);
       dem::binary::write(out, parameters.inertial_number);
@@ -188,10 +190,7 @@ namespace cohflow::coupling
       cell_.save_state(out);
       recorder.save(out);
       dem::binary::write(out, extra_bytes);
-      out.flush();
-      if (!out)
-        throw WriteError("cannot write the checkpoint " + tmp.string() + ": " +
-                         std::strerror(errno));
+      write_file(tmp, out.str());
     });
   }
 

@@ -188,6 +188,27 @@ TEST(DirectoryLock, SecondHolderIsRefusedNamingTheFirst)
   fs::remove_all(dir);
 }
 
+// On a file system without hard links (vfat, some network file systems)
+// the lock is created with O_EXCL: the same refusal, the same holder.
+TEST(DirectoryLock, WithoutHardLinksTheLockIsCreatedExclusively)
+{
+  const fs::path dir = fresh_dir("lock_no_links");
+  ::setenv("COHFLOW_NO_HARD_LINKS", "1", 1);
+  {
+    const DirectoryLock lock(dir, "cohflow calibrate c.prm");
+    const auto          holder = read_lock_holder(lock.file());
+    ASSERT_TRUE(holder);
+    EXPECT_EQ(holder->pid, getpid());
+    EXPECT_EQ(holder->command, "cohflow calibrate c.prm");
+    EXPECT_NE(refusal(dir).find("is in use by another run"), std::string::npos);
+    for (const auto &entry : fs::directory_iterator(dir)) // no private copy
+      EXPECT_EQ(entry.path().filename(), DirectoryLock::file_name);
+  }
+  ::unsetenv("COHFLOW_NO_HARD_LINKS");
+  EXPECT_FALSE(fs::exists(dir / DirectoryLock::file_name));
+  fs::remove_all(dir);
+}
+
 TEST(DirectoryLock, LockOfADeadProcessIsTakenOverWithANote)
 {
   const fs::path dir = fresh_dir("lock_stale");

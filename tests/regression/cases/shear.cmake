@@ -31,6 +31,10 @@ cohflow_regression(shear_empty_json VERB shear
 cohflow_regression(shear_duplicate_entry VERB shear
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_duplicate_entry.prm
   EXPECT_ERROR "shear_duplicate_entry.prm:5: parameter 'Sample/Seed' is set again \\(first at line 4\\)")
+# JSON allows a key twice in one object; deal.II would keep the last.
+cohflow_regression(shear_duplicate_entry_json VERB shear
+  PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/shear_duplicate_entry.json
+  EXPECT_ERROR "shear_duplicate_entry.json': 'Sample/Seed' is set twice; only the last would count: keep one")
 # Values in their Patterns that failed only after work started (issue:
 # d_max/d_min = 1e120 ended in the engine's allocation).
 cohflow_regression(shear_huge_size_ratio VERB shear

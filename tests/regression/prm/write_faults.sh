@@ -10,7 +10,9 @@
 #      the cell is not recorded as failed, the message says how to
 #      continue, and --resume gives the uninterrupted table (with
 #      EXPECTED_CSV);
-#   4. on a real full disk (a 60 KiB tmpfs, when this user may mount one):
+#   4. `flow` on 2 ranks with an on-the-fly calibration (closed-form micro
+#      model), on_the_fly.json failing on rank 0 after the solve;
+#   5. on a real full disk (a 60 KiB tmpfs, when this user may mount one):
 #      `flow` on 2 ranks and `table fit` (HDF5) end with exit 1 or 2, no
 #      hang and no crash.
 # Usage: write_faults.sh COHFLOW FLOW_PRM CALIBRATE_PRM OUT NUMDIFF MPIEXEC [EXPECTED_CSV]
@@ -65,7 +67,15 @@ for ranks in 1 2; do
   fi
 done
 
-# 4. a real full disk
+# 4. on the fly, 2 ranks: the record of the rounds (rank 0's) fails
+sed -e 's/set Tolerance = 0.5/set Tolerance = 0.05\n  set Micro model = closed form/' \
+  -e "s|set Table file = table.h5|set Table file = $out/fly_table.h5|" \
+  "$(dirname "$0")/flow_on_the_fly_tiny.prm" > "$out/fly.prm"
+expect_stopped "$out/fly" on_the_fly.json \
+  "cohflow flow: on the fly: cannot write '.*on_the_fly.json': $space" \
+  $mpiexec -np 2 "$cohflow" flow "$out/fly.prm"
+
+# 5. a real full disk
 disk=$out/disk
 mkdir -p "$disk"
 if mount -t tmpfs -o size=60k tmpfs "$disk" 2>/dev/null; then
