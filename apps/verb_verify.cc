@@ -50,7 +50,8 @@ namespace cohflow::apps
       std::string                    summary_json;
       double                         depth = 0, packing = 0, cpu = 0;
       std::string                    status;
-      bool                           reused = false;
+      double                         averaged_time = 0; // t0
+      bool                           reused        = false;
     };
 
     std::string
@@ -199,6 +200,7 @@ namespace cohflow::apps
         dem.packing = find_number(dem.summary_json, "bulk_packing_fraction");
         dem.cpu     = find_number(dem.summary_json, "cpu_seconds");
         dem.status  = coupling::json::find_string(dem.summary_json, "status");
+        dem.averaged_time = find_number(dem.summary_json, "averaged_time");
         return true;
       }
 
@@ -239,8 +241,11 @@ namespace cohflow::apps
       void
       compare()
       {
-        const auto &rules = parameters.verification.rules;
-        comparison = coupling::compare_profiles(dem.profile, continuum, rules);
+        const auto &rules         = parameters.verification.rules;
+        comparison                = coupling::compare_profiles(dem.profile,
+                                                continuum,
+                                                rules,
+                                                dem.averaged_time);
         const auto  &law          = *parameters.flow.law;
         const auto  &p            = dem.profile;
         const bool   has_eta      = p.has("adhesion_index");
@@ -299,6 +304,9 @@ namespace cohflow::apps
             << "  \"sheared_region\": [" << number(c.z_low) << ", "
             << number(c.z_high) << "],\n"
             << "  \"points\": " << c.n_points << ",\n"
+            << "  \"dem_at_rest\": " << coupling::json::boolean(c.dem_at_rest)
+            << ",\n  \"continuum_at_rest\": "
+            << coupling::json::boolean(c.continuum_at_rest) << ",\n"
             << "  \"l2_error\": " << number(c.l2_error) << ",\n"
             << "  \"flux_dem\": " << number(c.flux_dem) << ",\n"
             << "  \"flux_continuum\": " << number(c.flux_continuum) << ",\n"
@@ -329,7 +337,7 @@ namespace cohflow::apps
             << " d, packing fraction " << dem.packing << "\n"
             << "sheared region z in [" << c.z_low << ", " << c.z_high << "] d, "
             << c.n_points << " points\n"
-            << "relative L2 error of u: " << c.l2_error << "\n"
+            << rest_text() << "relative L2 error of u: " << c.l2_error << "\n"
             << "flux: DEM " << c.flux_dem << ", continuum " << c.flux_continuum
             << " (" << 100 * c.flux_error << " %)\n"
             << continuum_summary.names.velocity << ": DEM " << c.velocity_dem
@@ -353,6 +361,28 @@ namespace cohflow::apps
         if (dem.status != "steady, averaged")
           out << "warning: the DEM flow is " << dem.status << "\n";
         return out.str();
+      }
+
+      /// What the rest rule (coupling/verification.h) says, if a layer is
+      /// at rest: relative errors against a DEM layer at rest are nan.
+      std::string
+      rest_text() const
+      {
+        const auto &c = comparison;
+        if (!c.dem_at_rest && !c.continuum_at_rest)
+          return "";
+        std::ostringstream rule_text;
+        rule_text << " (its grains move less than "
+                  << parameters.verification.rules.rest_displacement
+                  << " d over the DEM's averaging time)";
+        const std::string rule = rule_text.str();
+        if (c.dem_at_rest && c.continuum_at_rest)
+          return "both layers are at rest" + rule + ": they agree\n";
+        if (c.dem_at_rest)
+          return "DISAGREE: the DEM layer is at rest" + rule +
+                 " and the continuum flows (relative errors undefined)\n";
+        return "DISAGREE: the continuum is at rest" + rule +
+               " and the DEM layer flows\n";
       }
 
       /// Where the DEM's local (I, eta) leave the law's table: the continuum

@@ -1,5 +1,6 @@
 #include <coupling/gravity_flow_output.h>
 #include <coupling/json.h>
+#include <coupling/verification.h>
 
 #include <algorithm>
 #include <cmath>
@@ -125,6 +126,31 @@ namespace cohflow::coupling
     }
   } // namespace
 
+  namespace
+  {
+    /// A layer at rest: said in its status; the drift of a vanishing mean
+    /// velocity is no warning.
+    void
+    mark_at_rest(GravityFlowSummary &s)
+    {
+      if (s.status == status_name(GravityFlowStatus::done))
+        s.status = "at rest, averaged";
+      s.warnings.erase(std::remove_if(s.warnings.begin(),
+                                      s.warnings.end(),
+                                      [](const std::string &w) {
+                                        return w.rfind("the mean velocity "
+                                                       "drifted",
+                                                       0) == 0;
+                                      }),
+                       s.warnings.end());
+      std::ostringstream w;
+      w << "the layer is at rest: its grains moved less than "
+        << ComparisonRules{}.rest_displacement
+        << " d over the averaging time (no flow)";
+      s.warnings.insert(s.warnings.begin(), w.str());
+    }
+  } // namespace
+
   GravityFlowSummary
   summarize(const GravityFlowRunner    &run,
             const CoarseGrainedProfile &profile,
@@ -177,6 +203,9 @@ namespace cohflow::coupling
       trapezoid([&](double y) { return interpolate(z, "u_x", y); }, 0, top);
     s.surface_velocity = chute ? nan : interpolate(z, "u_x", top);
     s.centre_velocity  = chute ? interpolate(z, "u_x", 0.5 * top) : nan;
+    s.at_rest          = at_rest(s.flux / top, s.averaged_time, {});
+    if (s.at_rest)
+      mark_at_rest(s);
     return s;
   }
 
@@ -212,6 +241,7 @@ namespace cohflow::coupling
         << "  \"centre_velocity\": " << number(s.centre_velocity) << ",\n"
         << "  \"flux\": " << number(s.flux) << ",\n"
         << "  \"drift\": " << number(s.drift) << ",\n"
+        << "  \"at_rest\": " << json::boolean(s.at_rest) << ",\n"
         << "  \"cost\": {\"wall_seconds\": " << number(s.wall_seconds)
         << ", \"cpu_seconds\": " << number(s.cpu_seconds)
         << ", \"steps\": " << number(s.steps)

@@ -19,6 +19,13 @@ namespace cohflow::coupling
 
   } // namespace
 
+  bool
+  at_rest(double mean_velocity, double time, const ComparisonRules &rules)
+  {
+    return std::isfinite(mean_velocity) &&
+           std::abs(mean_velocity) * time < rules.rest_displacement;
+  }
+
   double
   continuum_velocity(const ContinuumProfile &c, double z)
   {
@@ -66,7 +73,8 @@ namespace cohflow::coupling
   ProfileComparison
   compare_profiles(const CoarseGrainedProfile &dem,
                    const ContinuumProfile     &continuum,
-                   const ComparisonRules      &rules)
+                   const ComparisonRules      &rules,
+                   double                      averaged_time)
   {
     ProfileComparison c;
     const double      depth = continuum.depth;
@@ -100,6 +108,13 @@ namespace cohflow::coupling
     c.velocity_error        = relative(c.velocity_continuum, c.velocity_dem);
     c.plug_dem              = dem_plug(dem, c.z_low, c.z_high, rules);
     c.plug_continuum        = continuum.plug_thickness;
+
+    c.dem_at_rest = at_rest(c.flux_dem / depth, averaged_time, rules);
+    c.continuum_at_rest =
+      at_rest(c.flux_continuum / depth, averaged_time, rules);
+    if (c.dem_at_rest) // relative to a vanishing velocity: undefined; the
+      // plug rule's rates are noise
+      c.l2_error = c.flux_error = c.velocity_error = c.plug_dem = nan;
     return c;
   }
 } // namespace cohflow::coupling

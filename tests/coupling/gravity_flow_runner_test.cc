@@ -75,6 +75,29 @@ TEST(GravityFlowRunner, RunsToASteadyAveragedProfile)
   const std::string json = coupling::gravity_flow_summary_json(summary, "");
   EXPECT_DOUBLE_EQ(coupling::json::find_number(json, "snapshots"), 8);
   EXPECT_EQ(coupling::json::find_string(json, "status"), "steady, averaged");
+  EXPECT_FALSE(summary.at_rest);
+}
+
+// Below the yield angle (10 degrees, tan 10 = 0.18 against mu_1 ~ 0.27) the
+// settled layer stays at rest: the summary says so, by the rule of
+// coupling::at_rest (a grain moves less than 0.01 d over the averaging
+// time), and the drift of its vanishing mean velocity is no warning.
+TEST(GravityFlowRunner, ALayerAtRestIsReportedAsSuch)
+{
+  auto plane  = small_plane();
+  plane.angle = 10;
+  GravityFlowRunner run(plane, short_run(), {});
+  run.resume_or_prepare();
+  EXPECT_TRUE(run.run());
+  const auto summary = coupling::summarize(run, run.profile(), 1.0);
+  EXPECT_TRUE(summary.at_rest);
+  EXPECT_EQ(summary.status, "at rest, averaged");
+  ASSERT_FALSE(summary.warnings.empty());
+  EXPECT_EQ(summary.warnings.front().rfind("the layer is at rest", 0), 0u);
+  for (const auto &w : summary.warnings)
+    EXPECT_EQ(w.find("drifted"), std::string::npos) << w;
+  const std::string json = coupling::gravity_flow_summary_json(summary, "");
+  EXPECT_NE(json.find("\"at_rest\": true"), std::string::npos);
 }
 
 // Stopped at a record boundary and resumed from the checkpoint, the run

@@ -61,7 +61,8 @@ TEST(Verification, IdenticalProfilesHaveNoError)
 {
   const double h = 20;
   const auto   u = [h](double z) { return bagnold(z, h); };
-  const auto   c = compare_profiles(profile_of(u, h), continuum_of(u, h), {});
+  const auto   c =
+    compare_profiles(profile_of(u, h), continuum_of(u, h), {}, 200);
   EXPECT_LT(c.l2_error, 1e-4);
   EXPECT_LT(std::abs(c.flux_error), 1e-4);
   EXPECT_LT(std::abs(c.velocity_error), 1e-4);
@@ -80,12 +81,44 @@ TEST(Verification, ScaledProfileHasItsScaleAsError)
   const auto   c =
     compare_profiles(profile_of(u, h),
                      continuum_of([&](double z) { return 1.1 * u(z); }, h),
-                     {});
+                     {},
+                     200);
   EXPECT_NEAR(c.l2_error, 0.1, 1e-4);
   EXPECT_NEAR(c.flux_error, 0.1, 1e-4);
   EXPECT_NEAR(c.velocity_error, 0.1, 1e-4);
   // The flux of the Bagnold profile: h^2.5 - h^2.5 / 2.5.
   EXPECT_NEAR(c.flux_dem, std::pow(h, 2.5) * 0.6, 1e-3 * std::pow(h, 2.5));
+}
+
+// A DEM layer at rest (its grains creep 1e-5 d in 200 t0) against a
+// continuum that flows: no relative error (undefined), the layer at rest
+// named; against one at rest too, both are. The rest rule's threshold is
+// 0.01 d over the averaging time.
+TEST(Verification, ALayerAtRestHasNoRelativeError)
+{
+  const double h    = 20;
+  const auto   rest = [](double z) { return 5e-8 * z / 20; };
+  const auto   flow = [h](double z) { return bagnold(z, h); };
+  const auto   c =
+    compare_profiles(profile_of(rest, h), continuum_of(flow, h), {}, 200);
+  EXPECT_TRUE(c.dem_at_rest);
+  EXPECT_FALSE(c.continuum_at_rest);
+  EXPECT_TRUE(std::isnan(c.l2_error));
+  EXPECT_TRUE(std::isnan(c.flux_error));
+  EXPECT_TRUE(std::isnan(c.velocity_error));
+  EXPECT_TRUE(std::isnan(c.plug_dem));
+  EXPECT_GT(c.velocity_continuum, 10);
+  const auto both =
+    compare_profiles(profile_of(rest, h), continuum_of(rest, h), {}, 200);
+  EXPECT_TRUE(both.dem_at_rest && both.continuum_at_rest);
+  ComparisonRules rules;
+  EXPECT_TRUE(at_rest(0.99 * rules.rest_displacement / 200, 200, rules));
+  EXPECT_FALSE(at_rest(1.01 * rules.rest_displacement / 200, 200, rules));
+  // A slow flow that does move its grains is not at rest.
+  const auto slow = [](double z) { return 1e-3 * z; };
+  EXPECT_FALSE(
+    compare_profiles(profile_of(slow, h), continuum_of(slow, h), {}, 200)
+      .dem_at_rest);
 }
 
 // A plane with a plug: sheared below z = 12, rigid above (u constant); the

@@ -45,6 +45,7 @@ namespace cohflow::coupling
     double        centre_velocity       = 0; ///< chute: at mid-gap
     double        flux                  = 0;
     double        drift                 = 0;
+    bool          at_rest = false; ///< by coupling::at_rest() (verification.h)
     double        wall_seconds = 0, cpu_seconds = 0;
     double        steps = 0, mean_sweeps = 0, steps_not_converged = 0;
     std::vector<std::string> effects, warnings;

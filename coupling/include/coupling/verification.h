@@ -17,6 +17,11 @@
 //   largest value in the sheared region: from the surface down (plane),
 //   around the centre (chute, reported as a half-width); 0 when there is
 //   none.
+// - A layer is at rest when its mean velocity (flux over depth) moves a
+//   grain less than `rest_displacement` d over the DEM's averaging time:
+//   relative errors against a DEM layer at rest, and its plug, are
+//   undefined (NaN, null in JSON), and the comparison says which layer
+//   flows instead.
 
 #include <coupling/coarse_graining.h>
 
@@ -35,10 +40,16 @@ namespace cohflow::coupling
 
   struct ComparisonRules
   {
-    double exclusion     = 3;    ///< d at each boundary
-    double plug_fraction = 0.05; ///< of the largest |du/dz|
-    bool   chute         = false;
+    double exclusion         = 3;    ///< d at each boundary
+    double plug_fraction     = 0.05; ///< of the largest |du/dz|
+    bool   chute             = false;
+    double rest_displacement = 0.01; ///< d over the averaging time
   };
+
+  /// Whether a layer of mean velocity @p mean_velocity (sqrt(g d)) is at
+  /// rest over @p time (t0) by the rule above.
+  bool
+  at_rest(double mean_velocity, double time, const ComparisonRules &rules);
 
   struct ProfileComparison
   {
@@ -48,6 +59,7 @@ namespace cohflow::coupling
     double      flux_dem = 0, flux_continuum = 0, flux_error = 0;
     double      velocity_dem = 0, velocity_continuum = 0, velocity_error = 0;
     double      plug_dem = 0, plug_continuum = 0;
+    bool        dem_at_rest = false, continuum_at_rest = false;
   };
 
   /// u of @p continuum at @p z (linear; NaN outside).
@@ -56,10 +68,12 @@ namespace cohflow::coupling
 
   /// The comparison of the rules above. @p dem has z above the base and a
   /// "u_x" column.
+  /// @p averaged_time: the DEM's averaging window (t0), for the rest rule.
   ProfileComparison
   compare_profiles(const CoarseGrainedProfile &dem,
                    const ContinuumProfile     &continuum,
-                   const ComparisonRules      &rules);
+                   const ComparisonRules      &rules,
+                   double                      averaged_time);
 
   /// The DEM plug of the rules above (thickness from the surface, or
   /// half-width around the centre), over [z_low, z_high] of @p dem.
