@@ -316,6 +316,9 @@ namespace cohflow::apps
             << "  \"velocity_dem\": " << number(c.velocity_dem) << ",\n"
             << "  \"velocity_continuum\": " << number(c.velocity_continuum)
             << ",\n  \"velocity_error\": " << number(c.velocity_error) << ",\n"
+            << "  \"slip_dem\": " << number(c.slip_dem) << ",\n"
+            << "  \"sheared_velocity_error\": "
+            << number(c.sheared_velocity_error) << ",\n"
             << "  \"plug_name\": " << quoted(continuum_summary.names.plug)
             << ",\n  \"plug_dem\": " << number(c.plug_dem) << ",\n"
             << "  \"plug_continuum\": " << number(c.plug_continuum) << ",\n"
@@ -343,6 +346,11 @@ namespace cohflow::apps
             << continuum_summary.names.velocity << ": DEM " << c.velocity_dem
             << ", continuum " << c.velocity_continuum << " ("
             << 100 * c.velocity_error << " %)\n"
+            << "wall slip: DEM " << c.slip_dem
+            << " (the continuum's walls do not slip); above it: DEM "
+            << c.velocity_dem - c.slip_dem << ", continuum "
+            << c.velocity_continuum << " (" << 100 * c.sheared_velocity_error
+            << " %)\n"
             << continuum_summary.names.plug << ": DEM " << c.plug_dem
             << " d, continuum " << c.plug_continuum << " d\n"
             << "local mu(I) test: " << local.size() << " points, "

@@ -106,15 +106,22 @@ namespace cohflow::coupling
     c.velocity_dem          = interpolate(dem, "u_x", z_velocity);
     c.velocity_continuum    = continuum_velocity(continuum, z_velocity);
     c.velocity_error        = relative(c.velocity_continuum, c.velocity_dem);
-    c.plug_dem              = dem_plug(dem, c.z_low, c.z_high, rules);
-    c.plug_continuum        = continuum.plug_thickness;
+    c.slip_dem =
+      rules.chute ?
+        0.5 * (interpolate(dem, "u_x", 0) + interpolate(dem, "u_x", depth)) :
+        interpolate(dem, "u_x", 0);
+    c.sheared_velocity_error =
+      relative(c.velocity_continuum, c.velocity_dem - c.slip_dem);
+    c.plug_dem       = dem_plug(dem, c.z_low, c.z_high, rules);
+    c.plug_continuum = continuum.plug_thickness;
 
     c.dem_at_rest = at_rest(c.flux_dem / depth, averaged_time, rules);
     c.continuum_at_rest =
       at_rest(c.flux_continuum / depth, averaged_time, rules);
     if (c.dem_at_rest) // relative to a vanishing velocity: undefined; the
       // plug rule's rates are noise
-      c.l2_error = c.flux_error = c.velocity_error = c.plug_dem = nan;
+      c.l2_error = c.flux_error = c.velocity_error = c.plug_dem =
+        c.sheared_velocity_error                   = nan;
     return c;
   }
 } // namespace cohflow::coupling

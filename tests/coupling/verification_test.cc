@@ -90,6 +90,34 @@ TEST(Verification, ScaledProfileHasItsScaleAsError)
   EXPECT_NEAR(c.flux_dem, std::pow(h, 2.5) * 0.6, 1e-3 * std::pow(h, 2.5));
 }
 
+// A DEM layer that slips at its base by s = 2 over the continuum's
+// no-slip profile: the slip is measured, and the velocity above it agrees
+// (to the interpolation, < 1e-4 of it).
+TEST(Verification, WallSlipIsMeasuredAndSeparatedFromTheShear)
+{
+  const double h = 20, s = 2;
+  const auto   u = [h](double z) { return bagnold(std::max(z, 0.0), h); };
+  const auto   c =
+    compare_profiles(profile_of([&](double z) { return s + u(z); }, h),
+                     continuum_of(u, h),
+                     {},
+                     200);
+  EXPECT_NEAR(c.slip_dem, s, 1e-9);
+  EXPECT_LT(std::abs(c.sheared_velocity_error), 1e-4);
+  EXPECT_NEAR(c.velocity_error, -s / (s + u(h)), 1e-4);
+  // A chute: the mean of both walls' slip.
+  ComparisonRules chute;
+  chute.chute     = true;
+  const auto wall = [h](double z) {
+    return z <= 0 ? 1.0 : z >= h ? 3.0 : 1 + 2 * z / h;
+  };
+  EXPECT_NEAR(
+    compare_profiles(profile_of(wall, h), continuum_of(wall, h), chute, 200)
+      .slip_dem,
+    2,
+    1e-9);
+}
+
 // A DEM layer at rest (its grains creep 1e-5 d in 200 t0) against a
 // continuum that flows: no relative error (undefined), the layer at rest
 // named; against one at rest too, both are. The rest rule's threshold is

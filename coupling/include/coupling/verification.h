@@ -13,6 +13,11 @@
 //   [0, depth]; its error is relative to the DEM's.
 // - The surface (plane) or centre (chute) velocity is u at the top of the
 //   layer or at mid-gap; its error is relative to the DEM's.
+// - The wall slip is the DEM's u at z = 0 (the base surface, or the mean
+//   of both wall surfaces of a chute; the walls do not move along the
+//   flow): the continuum's walls do not slip. The surface or centre
+//   velocity above the slip, u - u_slip, is compared too: it measures the
+//   bulk's shear apart from the boundary's.
 // - The DEM plug is where |du/dz| stays below `plug_fraction` of its
 //   largest value in the sheared region: from the surface down (plane),
 //   around the centre (chute, reported as a half-width); 0 when there is
@@ -58,6 +63,8 @@ namespace cohflow::coupling
     double      l2_error = 0;
     double      flux_dem = 0, flux_continuum = 0, flux_error = 0;
     double      velocity_dem = 0, velocity_continuum = 0, velocity_error = 0;
+    double      slip_dem               = 0; ///< the DEM's u at the walls
+    double      sheared_velocity_error = 0; ///< of u - u_slip
     double      plug_dem = 0, plug_continuum = 0;
     bool        dem_at_rest = false, continuum_at_rest = false;
   };

@@ -5,3 +5,10 @@ add_test(NAME regression.verify_at_rest
           $<TARGET_FILE:cohflow> ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/verify_at_rest)
 set_tests_properties(regression.verify_at_rest PROPERTIES LABELS regression TIMEOUT 300)
+# Every shipped verification case runs on its shipped DEM flow
+# (prm/verify_shipped.sh).
+add_test(NAME regression.verify_shipped_cases
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/verify_shipped.sh
+          $<TARGET_FILE:cohflow> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/verify_shipped)
+set_tests_properties(regression.verify_shipped_cases PROPERTIES LABELS regression TIMEOUT 600)
