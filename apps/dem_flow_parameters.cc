@@ -40,6 +40,15 @@ namespace cohflow::apps
                       str(d.top_wall_mass),
                       positive,
                       "Vertical chute: the top wall's mass in rho L d.");
+    prm.declare_entry(
+      "Initial shear rate",
+      str(d.initial_shear_rate),
+      Patterns::Double(0, 10),
+      "0: the flow starts from the settled packing at rest. > 0: the grains "
+      "start sheared at this rate (1/t0) along the flow, u = rate z above "
+      "the base (plane) or rate min(z, gap - z) (chute): a flowing start, "
+      "to see whether a layer that flows keeps flowing where one at rest "
+      "does not start.");
     prm.leave_subsection();
   }
 
@@ -79,11 +88,12 @@ namespace cohflow::apps
     prm.enter_subsection("Scene");
     cell.geometry =
       dem::value_named<dem::GravityFlowGeometry>(prm.get("Scene"));
-    cell.angle            = prm.get_double("Angle");
-    cell.confining_stress = prm.get_double("Confining stress");
-    cell.top_wall_mass    = prm.get_double("Top wall mass");
-    cell.base_roughness   = prm.get_double("Base roughness");
-    cell.bond_number      = prm.get_double("Bond number");
+    cell.angle              = prm.get_double("Angle");
+    cell.confining_stress   = prm.get_double("Confining stress");
+    cell.top_wall_mass      = prm.get_double("Top wall mass");
+    cell.base_roughness     = prm.get_double("Base roughness");
+    cell.initial_shear_rate = prm.get_double("Initial shear rate");
+    cell.bond_number        = prm.get_double("Bond number");
     prm.leave_subsection();
   }
 

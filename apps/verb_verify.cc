@@ -26,6 +26,7 @@
 
 #include "dem_flow_run.h"
 #include "interrupt.h"
+#include "parameter_file.h"
 #include "verb.h"
 #include "verify_case.h"
 
@@ -63,23 +64,6 @@ namespace cohflow::apps
       std::ostringstream out;
       out << in.rdbuf();
       return out.str();
-    }
-
-    /// The first line where two parameter texts differ, for a message.
-    std::string
-    first_difference(const std::string &a, const std::string &b)
-    {
-      std::istringstream ia(a), ib(b);
-      std::string        la, lb;
-      while (true)
-        {
-          const bool ga = bool(std::getline(ia, la));
-          const bool gb = bool(std::getline(ib, lb));
-          if (!ga && !gb)
-            return "";
-          if (la != lb || ga != gb)
-            return "'" + la + "' (there) against '" + lb + "' (this case)";
-        }
     }
 
     class Verification
@@ -121,6 +105,17 @@ namespace cohflow::apps
         return std::cout;
       }
 
+      /// How the parameters of the DEM flow in @p dir differ from this
+      /// case's ("" when they agree; an entry added since it ran agrees at
+      /// its default).
+      std::string
+      differences_from(const std::filesystem::path &dir) const
+      {
+        return parameter_differences(read_text(dir / "parameters.prm"),
+                                     parameters.dem_parameters_text,
+                                     parameters.dem_defaults_text);
+      }
+
       /// A finished dem-flow directory with this case's DEM parameters.
       bool
       finished_here(const std::filesystem::path &dir) const
@@ -128,8 +123,7 @@ namespace cohflow::apps
         return std::filesystem::exists(dir / "summary.json") &&
                !std::filesystem::exists(dir / "checkpoint.bin") &&
                std::filesystem::exists(dir / "parameters.prm") &&
-               read_text(dir / "parameters.prm") ==
-                 parameters.dem_parameters_text;
+               differences_from(dir).empty();
       }
 
       bool
@@ -153,13 +147,11 @@ namespace cohflow::apps
                   "Verification/DEM result to run the DEM flow in " +
                   (context.output.path() / "dem").string());
               }
-            const std::string there = read_text(dir / "parameters.prm");
-            if (there != parameters.dem_parameters_text)
+            if (const auto differ = differences_from(dir); !differ.empty())
               throw coupling::OutputError(
                 "DEM result " + dir.string() +
                 " was run with other parameters than this case's DEM flow: " +
-                first_difference(there, parameters.dem_parameters_text) +
-                "; clear Verification/DEM result to run it here");
+                differ + "; clear Verification/DEM result to run it here");
             dem.reused = true;
           }
         else

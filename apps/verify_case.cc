@@ -119,6 +119,11 @@ namespace cohflow::apps
     std::ostringstream text;
     dem_prm.print_parameters(text, ParameterHandler::ShortPRM);
     dem_parameters_text = text.str();
+    ParameterHandler defaults;
+    DemFlowParameters::declare_parameters(defaults);
+    std::ostringstream default_text;
+    defaults.print_parameters(default_text, ParameterHandler::ShortPRM);
+    dem_defaults_text = default_text.str();
     try
       {
         dem.parse_parameters(dem_prm);

@@ -46,6 +46,9 @@ namespace cohflow::apps
     /// The complete `dem-flow` parameter file of the DEM half (ShortPRM):
     /// what a reused DEM result must have been run with.
     std::string dem_parameters_text;
+    /// The same for a freshly declared dem-flow file (all defaults): a
+    /// DEM result made before an entry existed agrees at its default.
+    std::string dem_defaults_text;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

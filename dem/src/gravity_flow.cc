@@ -49,6 +49,9 @@ namespace cohflow::dem
                               exact_text(p.confining_stress));
           fields.emplace_back("top_wall_mass", exact_text(p.top_wall_mass));
         }
+      if (p.initial_shear_rate > 0) // absent from runs started from rest
+        fields.emplace_back("initial_shear_rate",
+                            exact_text(p.initial_shear_rate));
       if (p.bond_number > 0)
         {
           fields.emplace_back("adhesion_gap_tolerance",
@@ -80,6 +83,9 @@ namespace cohflow::dem
     require(top_wall_mass > 0, "top_wall_mass", "must be > 0");
     require(bond_number >= 0, "bond_number", "must be >= 0");
     require(base_roughness >= 0, "base_roughness", "must be >= 0");
+    require(initial_shear_rate >= 0 && initial_shear_rate <= 10,
+            "initial_shear_rate",
+            "must be in [0, 10] per t0");
     require(time_step > 0, "time_step", "must be > 0");
     require(tolerance > 0, "tolerance", "must be > 0");
     require(max_sweeps >= 1, "max_sweeps", "must be >= 1");
@@ -285,10 +291,18 @@ namespace cohflow::dem
       engine_.enable_adhesion(chi(),
                               parameters_.adhesion_gap_tolerance,
                               parameters_.adhesion_rule);
-    // From rest: the settled packing's residual motion is dropped.
+    // From rest, or sheared at the initial rate: the settled packing's
+    // residual motion is dropped.
+    const double rate = parameters_.initial_shear_rate;
+    const double z0 = base_surface(), z1 = top_surface();
     for (std::size_t b = 0; b < parameters_.n_particles; ++b)
       if (!frozen_[b])
-        engine_.set_velocity(b, {0.0, 0.0}, 0.0);
+        {
+          const double z = engine_.position(b).y() - z0;
+          const double along =
+            is_chute() ? std::min(z, z1 - z0 - z) : z; // from the wall
+          engine_.set_velocity(b, {rate * std::max(along, 0.0), 0.0}, 0.0);
+        }
   }
 
   void
@@ -397,6 +411,9 @@ namespace cohflow::dem
         << parameters_.n_particles - n_free_grains()
         << " grains frozen into the base (its roughness: "
         << parameters_.base_roughness << " d)";
+    if (parameters_.initial_shear_rate > 0)
+      s << "; started sheared at " << parameters_.initial_shear_rate
+        << " per t0";
     effects.push_back(s.str());
     return effects;
   }

@@ -54,6 +54,38 @@ TEST(GravityFlow, PlaneBelowYieldStaysAtRest)
     }
 }
 
+// A flowing start: the grains start sheared, u = rate z above the base
+// (their mean velocity is rate times their mass-weighted mean z, exactly);
+// below the yield angle the flowing layer decelerates and stops (h_stop:
+// no slope below mu_1 keeps a layer flowing).
+TEST(GravityFlow, AFlowingStartBelowYieldDeceleratesToRest)
+{
+  auto p               = small_layer(GravityFlowGeometry::inclined_plane, 10);
+  p.initial_shear_rate = 0.2;
+  GravityFlowCell cell(p);
+  cell.prepare();
+  const auto   s  = cell.snapshot();
+  const double z0 = cell.base_surface();
+  double       mz = 0, m = 0;
+  for (std::size_t b = 0; b < p.n_particles; ++b)
+    if (!s.is_wall[b])
+      {
+        const double mass = s.radius[b] * s.radius[b]; // rho pi = const
+        mz += mass * std::max(s.position[b].y() - z0, 0.0);
+        m += mass;
+      }
+  EXPECT_NEAR(cell.mean_velocity(), 0.2 * mz / m, 1e-12);
+  EXPECT_GT(cell.mean_velocity(), 0.3); // a layer about 15 d deep
+  const double u0 = cell.mean_velocity();
+  run_for(cell, 2);
+  EXPECT_LT(cell.mean_velocity(), 0.8 * u0);
+  run_for(cell, 18);
+  EXPECT_LT(std::abs(cell.mean_velocity()), 2e-3);
+  GravityFlowParameters bad = p;
+  bad.initial_shear_rate    = -1;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
 // tan(30 deg) = 0.58 exceeds mu_2 ~ 0.56 of the table fit: the layer
 // accelerates down the slope (+x) from rest.
 TEST(GravityFlow, PlaneAboveYieldFlowsDownTheSlope)

@@ -90,6 +90,12 @@ namespace cohflow::dem
     /// slip as on a row of equal disks). Chute: > 0 glues bumps of the
     /// grains' sizes onto both walls. 0 keeps the flat rough walls.
     double base_roughness = 2;
+    /// The start: 0 from rest; > 0 the grains start sheared at this rate
+    /// (in 1/t0) along the flow, u = rate z on a plane (z above the base),
+    /// u = rate min(z, gap - z) in a chute (a flowing start: whether a
+    /// layer that flows keeps flowing, h_stop, where one started from rest
+    /// need not start, h_start).
+    double initial_shear_rate = 0;
 
     // --- numerics (times in t0, lengths in d): as the shear cell's
     double       time_step                  = 1e-3;
