@@ -2,7 +2,8 @@
 # Run them on an idle machine; record results with the command in
 # docs/performance.md. Benchmarks are never run as tests.
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/flow_scaling.cc)
+list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/flow_scaling.cc
+                               ${CMAKE_CURRENT_SOURCE_DIR}/flow_assembly.cc)
 foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(bench_${name} ${source})
@@ -16,3 +17,8 @@ endforeach()
 add_executable(bench_flow_scaling flow_scaling.cc)
 deal_ii_setup_target(bench_flow_scaling)
 target_link_libraries(bench_flow_scaling cohflow_continuum)
+
+# The continuum's assembly kernel, a Google Benchmark on the deal.II solver.
+add_executable(bench_flow_assembly flow_assembly.cc)
+deal_ii_setup_target(bench_flow_assembly)
+target_link_libraries(bench_flow_assembly cohflow_continuum benchmark::benchmark)

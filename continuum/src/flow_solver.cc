@@ -76,6 +76,16 @@ namespace cohflow::continuum
     FlowSummary
     run(const OutputSettings &output);
 
+    std::size_t
+    assemble_tangent_at_solution()
+    {
+      AssemblyRequest tangent;
+      tangent.mode        = Linearization::newton;
+      tangent.with_matrix = true;
+      assemble_system(solution, tangent);
+      return triangulation.n_locally_owned_active_cells();
+    }
+
   private:
     void
     start_run(const OutputSettings &output);
@@ -1217,5 +1227,11 @@ namespace cohflow::continuum
   FlowSolver::run(const OutputSettings &output)
   {
     return impl->run(output);
+  }
+
+  std::size_t
+  FlowSolver::assemble_tangent_at_solution()
+  {
+    return impl->assemble_tangent_at_solution();
   }
 } // namespace cohflow::continuum

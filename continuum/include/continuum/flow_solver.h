@@ -36,6 +36,13 @@ namespace cohflow::continuum
     FlowSummary
     run(const OutputSettings &output);
 
+    /// After run(): assembles the Newton tangent and the residual at the
+    /// solution once more (every cell's quadrature, the law at each point,
+    /// the global matrix) and returns the number of cells this rank
+    /// assembled. The continuum's kernel, timed by bench/flow_assembly.cc.
+    std::size_t
+    assemble_tangent_at_solution();
+
   private:
     class Implementation;
     std::unique_ptr<Implementation> impl;
