@@ -87,11 +87,13 @@ namespace cohflow::coupling
               out << ' ' << number(cohesive_inertial_number(im, eta, alpha))
                   << ' ' << number(nu.mean / nmax) << ' '
                   << number(nu.std / nmax) << ' ' << number(eta) << ' '
-                  << (pt.status == CellStatus::shear_band) << '\n';
+                  << (pt.status == CellStatus::shear_band) << ' '
+                  << number(f.at("coordination_interval").mean) << ' '
+                  << number(f.at("coordination_interval").std) << '\n';
             }
           if (!any) // keep the block numbering: one undefined row
             out << "NaN " << number(eta_t) << " NaN NaN NaN NaN NaN NaN NaN "
-                << "NaN NaN NaN NaN NaN NaN NaN 0\n";
+                << "NaN NaN NaN NaN NaN NaN NaN 0 NaN NaN\n";
           out << "\n\n";
         }
       return out.str();
@@ -194,6 +196,7 @@ namespace cohflow::coupling
                                                  "packing_fraction",
                                                  "c_over_p",
                                                  "coordination",
+                                                 "coordination_interval",
                                                  "anisotropy"};
       return q;
     }
@@ -284,10 +287,17 @@ namespace cohflow::coupling
                    "{/Symbol h})'\nset key right top\n"
                    "set title 'cohesion (P4, consistent form) vs I'\n" +
                      cohesion_panel(1, "")});
+      // Z over the record interval does not depend on the time step; the
+      // snapshot's does (docs/shear.md), kept beside it.
       f.push_back({"fig5_texture",
-                   "set multiplot layout 1,2\nset logscale x\nset xlabel "
+                   "set terminal pngcairo size 1500,520 enhanced font "
+                   "'Sans,11'\nset output outfile\n"
+                   "set multiplot layout 1,3\nset logscale x\nset xlabel "
                    "'I'\nset key right top\nset ylabel 'Z'\nset title "
-                   "'coordination number'\n" +
+                   "'coordination number over the record interval'\n" +
+                     panel(finite, "coordination_interval", points(1, 18, 19)) +
+                     "set title 'coordination number of the snapshot "
+                     "(depends on the step)'\n" +
                      panel(finite, "coordination", points(1, 9, 10)) +
                      "set ylabel 'a_c'\nset key left top\nset title "
                      "'contact anisotropy'\n" +

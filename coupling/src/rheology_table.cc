@@ -94,12 +94,17 @@ namespace cohflow::coupling
   const std::vector<std::string> &
   measured_quantities()
   {
+    // Since format version 3: tau_over_sigma_yy and the interval
+    // coordination and floating fraction (absent, NaN, in older tables).
     static const std::vector<std::string> names = {"q_over_p",
+                                                   "tau_over_sigma_yy",
                                                    "p",
                                                    "packing_fraction",
                                                    "coordination",
+                                                   "coordination_interval",
                                                    "anisotropy",
                                                    "floating_fraction",
+                                                   "floating_fraction_interval",
                                                    "inertial_number",
                                                    "adhesion_index"};
     return names;
@@ -291,7 +296,9 @@ namespace cohflow::coupling
                                                   "p",
                                                   "packing_fraction",
                                                   "coordination",
+                                                  "coordination_interval",
                                                   "floating_fraction",
+                                                  "floating_fraction_interval",
                                                   "inertial_number",
                                                   "adhesion_index"};
       return names.count(name) > 0;
@@ -537,6 +544,13 @@ namespace cohflow::coupling
         }
       for (const auto &name : measured_quantities())
         {
+          if (!g.has(name)) // a quantity newer than the table's format
+            {
+              for (std::size_t k = 0; k < ni * nj; ++k)
+                if (!std::isnan(t.point(k / nj, k % nj).fields.at(name).mean))
+                  throw disagree(name + "/mean", k);
+              continue;
+            }
           const auto f    = g.open_group(name);
           const auto mean = f.read_doubles("mean");
           if (mean.size() != ni * nj)

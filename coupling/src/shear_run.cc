@@ -49,6 +49,10 @@ namespace cohflow::coupling
             {"p", m.invariants.p},
             {"q", m.invariants.q},
             {"q_over_p", m.invariants.ratio()},
+            // The shear over the normal stress on the shear planes, per
+            // record (its blocked error then carries their covariance):
+            // what a 1D flow balances (docs/verify.md).
+            {"tau_over_sigma_yy", -m.stress(0, 1) / m.stress(1, 1)},
             {"packing_fraction", m.packing_fraction},
             {"coordination", m.connectivity.coordination},
             {"floating_fraction", m.connectivity.floating_fraction},

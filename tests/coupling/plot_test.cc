@@ -94,8 +94,8 @@ TEST(Gnuplot, AFailingScriptIsReportedWithGnuplotsComplaint)
 
 TEST(Figures, ATableWithoutSomeQuantitiesIsPlottedWithWhatItHas)
 {
-  // The closed-form table has q/p and c/p only (packing fraction, Z and
-  // a_c NaN): gnuplot refused those panels ("all points y value
+  // The closed-form table has q/p and c/p only (packing fraction, both
+  // Z and a_c NaN): gnuplot refused those panels ("all points y value
   // undefined") and the error blamed gnuplot.
   const auto t = closed_form_table({},
                                    spaced(1e-3, 0.5, 5, true),
@@ -104,6 +104,7 @@ TEST(Figures, ATableWithoutSomeQuantitiesIsPlottedWithWhatItHas)
   EXPECT_EQ(quantities_not_plotted(t),
             (std::vector<std::string>{"packing_fraction",
                                       "coordination",
+                                      "coordination_interval",
                                       "anisotropy"}));
   const fs::path dir = cohflow::testing::scratch_directory("figures_nan");
   ASSERT_EQ(write_figures(t, dir), "");

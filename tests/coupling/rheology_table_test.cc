@@ -497,6 +497,33 @@ TEST(RheologyTable, IsRefusedByHDF5WhenItsMetadataAreDamaged)
     }
 }
 
+// Format version 3 added tau/sigma_yy and the interval Z and floating
+// fraction: a version-2 table (the shipped campaign's) reads, with those
+// NaN and everything it has unchanged; a new table carries them.
+TEST(RheologyTable, AVersion2TableReadsWithoutTheNewerQuantities)
+{
+  const auto  t      = read_table(fs::path(COHFLOW_SOURCE_DIR) /
+                            "data/rheology/paper_np1000/table.h5");
+  std::size_t with_q = 0;
+  for (std::size_t i = 0; i < t.inertial_numbers().size(); ++i)
+    for (std::size_t j = 0; j < t.adhesion_indices().size(); ++j)
+      {
+        const auto &f = t.point(i, j).fields;
+        for (const char *newer : {"tau_over_sigma_yy",
+                                  "coordination_interval",
+                                  "floating_fraction_interval"})
+          EXPECT_TRUE(std::isnan(f.at(newer).mean)) << newer;
+        with_q += std::isfinite(f.at("q_over_p").mean) ? 1 : 0;
+      }
+  EXPECT_EQ(with_q, t.runs().size()); // one replica per cell, all run
+  const fs::path path = scratch("version3.h5");
+  write_table(path, sample_table());
+  const auto back = read_table(path);
+  EXPECT_DOUBLE_EQ(
+    back.point(0, 0).fields.at("tau_over_sigma_yy").mean,
+    sample_table().point(0, 0).fields.at("tau_over_sigma_yy").mean);
+}
+
 TEST(RheologyTable, RefusesADatasetLargerThanTheFile)
 {
   for (const char *name : {"table_huge_shape.h5", "table_huge_storage.h5"})

@@ -271,7 +271,7 @@ namespace cohflow::coupling
 
   /// Format tag of the file ("format" root attribute) and its version.
   inline constexpr const char *table_format         = "cohflow rheology table";
-  inline constexpr long long   table_format_version = 2;
+  inline constexpr long long   table_format_version = 3;
 
   /// Writes @p table to @p path atomically (temporary file, then rename);
   /// sets provenance.modified to now.

@@ -23,7 +23,7 @@ complete() { [ "$(tail -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = 49454e44ae42608
 # 1. NaN quantities
 log=$("$cohflow" table plot "$closed" --output "$out/closed" 2>&1) ||
   fail "the closed-form table: exit $?: $log"
-grep -q "has no finite packing_fraction, coordination, anisotropy" <<<"$log" ||
+grep -q "has no finite packing_fraction, coordination, coordination_interval, anisotropy" <<<"$log" ||
   fail "no note of the missing quantities: $log"
 grep -qi "gnuplot" <<<"$log" && fail "gnuplot blamed: $log"
 for f in fig3a_q_over_p fig3b_packing_fraction fig4_cohesion fig5_texture \
