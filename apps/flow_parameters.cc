@@ -268,6 +268,16 @@ namespace cohflow::apps
                       positive,
                       "epsilon [1/s] in gammadot_reg = sqrt(gammadot^2 + "
                       "epsilon^2); eta_eff = tau(gammadot_reg)/gammadot_reg.");
+    prm.declare_entry(
+      "Accuracy",
+      str(d.accuracy),
+      Patterns::Double(0, 0.1),
+      "> 0: a target for the relative L2 error the regularization alone "
+      "makes. On the plane and in the chute epsilon is lowered from "
+      "Regularization by factors of 10 (at most 6) until that error is at "
+      "most half the target (the summary says the epsilon it chose, or that "
+      "the target is out of reach); the channel's estimate is checked after "
+      "the solve. 0: epsilon is Regularization.");
     prm.declare_entry("Continuation steps",
                       std::to_string(d.continuation_steps),
                       Patterns::Integer(0, 10),
@@ -310,6 +320,7 @@ namespace cohflow::apps
   {
     prm.enter_subsection("Nonlinear solver");
     solver.regularization        = prm.get_double("Regularization");
+    solver.accuracy              = prm.get_double("Accuracy");
     solver.continuation_steps    = prm.get_integer("Continuation steps");
     solver.continuation_factor   = prm.get_double("Continuation factor");
     solver.pressure_floor        = prm.get_double("Pressure floor");

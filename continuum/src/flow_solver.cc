@@ -89,6 +89,9 @@ namespace cohflow::continuum
   private:
     void
     start_run(const OutputSettings &output);
+    /// Lowers epsilon for the Accuracy target (1D flows).
+    void
+    choose_regularization();
     void
     make_grid();
     void
@@ -182,8 +185,8 @@ namespace cohflow::continuum
     void
     accept_trial() override;
 
-    MPI_Comm                         comm;
-    const FlowProblem                problem;
+    MPI_Comm    comm;
+    FlowProblem problem; ///< its epsilon lowered for an Accuracy target
     const coupling::Rheology        &law;
     const std::unique_ptr<FlowScene> scene;
     const FlowDomain                 domain;
@@ -1005,8 +1008,9 @@ namespace cohflow::continuum
     summary.material  = inherited_material(law);
     summary.names     = scene->summary_names();
     summary.n_ranks   = Utilities::MPI::n_mpi_processes(comm);
-    summary.epsilon   = problem.solver.regularization;
     summary.diagnosis = diagnose_before_solving(law, reference.profile);
+    choose_regularization();
+    summary.epsilon            = problem.solver.regularization;
     NonlinearProblem &discrete = *this;
     nonlinear =
       std::make_unique<NonlinearSolver>(problem.solver,
@@ -1120,6 +1124,45 @@ namespace cohflow::continuum
                            " quadrature points. ";
   }
 
+  // The Accuracy target where the flow is 1D: the largest epsilon, from
+  // the given one down by factors of 10, whose own error (the regularized
+  // law's exact profile against the unregularized one) is at most half the
+  // target. Cheap (1D quadratures of the reference profile), before any
+  // solve; the Newton continuation then starts from the given epsilon.
+  void
+  FlowSolver::Implementation::choose_regularization()
+  {
+    auto        &s      = problem.solver;
+    const double target = s.accuracy;
+    summary.accuracy    = target;
+    if (!(target > 0) || reference.profile.points.empty() ||
+        reference.profile.no_steady_flow)
+      return;
+    constexpr int decades = 6;
+    const double  given   = s.regularization;
+    double        e       = 0;
+    for (int k = 0; k <= decades; ++k)
+      {
+        const double eps = given / std::pow(10.0, k);
+        e                = regularization_error(law, reference.profile, eps).l2;
+        s.regularization = eps;
+        if (e <= 0.5 * target)
+          break;
+      }
+    epsilon = s.regularization;
+    regularization.reset();
+    s.continuation_steps = std::max<unsigned int>(
+      s.continuation_steps,
+      unsigned(std::lround(std::log10(given / s.regularization))));
+    if (e > 0.5 * target)
+      summary.diagnosis +=
+        "warning: the accuracy target " + format_number(target) +
+        " is out of reach of the regularization: at epsilon = " +
+        format_number(s.regularization) + " (" + std::to_string(decades) +
+        " decades below Regularization) its own error is still " +
+        format_number(e) + ". ";
+  }
+
   // Where the regularization, not the mesh or the iteration, sets the
   // accuracy: above a stated accuracy of 1e-3 (a tenth of a percent of the
   // profile: what a user reading u_s to three digits trusts), or most of
@@ -1128,7 +1171,8 @@ namespace cohflow::continuum
   void
   FlowSolver::Implementation::diagnose_regularization()
   {
-    constexpr double accuracy = 1e-3;
+    const double accuracy =
+      problem.solver.accuracy > 0 ? 0.5 * problem.solver.accuracy : 1e-3;
     if (!summary.regularization_error)
       return;
     const double      e    = *summary.regularization_error;

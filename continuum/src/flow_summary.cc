@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "reporting.h"
+
 namespace cohflow::continuum
 {
   namespace
@@ -75,6 +77,7 @@ namespace cohflow::continuum
       {"flowing", flag(flowing)},
       {"diagnosis", quoted(diagnosis)},
       {"regularization_epsilon", json_number(epsilon)},
+      {"accuracy_target", json_number(accuracy)},
       {"flux", json_number(flux)},
       {"surface_velocity", json_number(surface_velocity)},
       {"surface_velocity_name", quoted(names.velocity)},
@@ -176,6 +179,9 @@ namespace cohflow::continuum
       }
     if (regularization_error)
       out << "  regularization error (epsilon = " << epsilon
+          << (accuracy > 0 ?
+                ", chosen for the accuracy target " + format_number(accuracy) :
+                std::string())
           << ", no mesh removes it): " << std::setprecision(3)
           << *regularization_error << std::setprecision(6) << " ("
           << regularization_error_method << ")\n";

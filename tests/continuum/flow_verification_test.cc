@@ -359,3 +359,34 @@ TEST(FlowVerification, RegularizationErrorEstimateIsTheErrorNoMeshRemoves)
   EXPECT_DOUBLE_EQ(*ch.regularization_error,
                    1e-3 * ch.plug_thickness / ch.surface_velocity);
 }
+
+// An Accuracy target: epsilon is lowered from Regularization by decades
+// until the regularization's own error is at most half the target, and the
+// solution then meets the target against the semi-analytic profile where
+// the mesh resolves it (the paper's law on the default plane, 4
+// refinements: 8.9e-6 at epsilon = 1e-3, 8.9e-7 at 1e-4, so 1e-5 with
+// 9.1e-8 of its own). A target the regularization cannot reach in 6
+// decades is said to be out of reach, with the error it got to.
+TEST(FlowVerification, AnAccuracyTargetChoosesTheRegularization)
+{
+  auto c                                      = cohesive_plane_case(1.0);
+  c.problem.discretization.global_refinements = 4;
+  c.problem.solver.accuracy                   = 1e-6;
+  const auto s                                = c.run();
+  EXPECT_TRUE(s.converged) << s.diagnosis;
+  EXPECT_NEAR(s.epsilon, 1e-5, 1e-17);
+  EXPECT_DOUBLE_EQ(s.accuracy, 1e-6);
+  ASSERT_TRUE(s.regularization_error.has_value());
+  EXPECT_LE(*s.regularization_error, 0.5e-6);
+  EXPECT_LE(s.reference_l2_error.value(), 1e-6);
+  EXPECT_EQ(s.diagnosis.find("out of reach"), std::string::npos) << s.diagnosis;
+
+  c.problem.discretization.global_refinements = 2;
+  c.problem.solver.accuracy                   = 1e-13;
+  const auto unreachable                      = c.run();
+  EXPECT_NEAR(unreachable.epsilon, 1e-9, 1e-21); // 6 decades below 1e-3
+  EXPECT_NE(unreachable.diagnosis.find("the accuracy target 1e-13 is out of "
+                                       "reach of the regularization"),
+            std::string::npos)
+    << unreachable.diagnosis;
+}

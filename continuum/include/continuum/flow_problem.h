@@ -39,6 +39,13 @@ namespace cohflow::continuum
   {
     /// epsilon in gammadot_reg = sqrt(gammadot^2 + epsilon^2) [1/s].
     double regularization = 1e-3;
+    /// > 0: a target for the regularization's own relative L2 error. Where
+    /// the flow is 1D (plane, chute) epsilon is lowered from
+    /// `regularization` by factors of 10 (at most 6) until that error
+    /// (regularization_error(), flow_scene.h) is at most half the target,
+    /// the other half left to the mesh; the channel's estimate (plug creep)
+    /// is only checked after the solve. 0: epsilon as given.
+    double accuracy = 0;
     /// Continuation ladder epsilon * factor^k, k = steps ... 0.
     unsigned int continuation_steps  = 2;
     double       continuation_factor = 10;

@@ -64,6 +64,8 @@ namespace cohflow::continuum
     /// Sentences for the user: "" when nothing is unusual.
     std::string diagnosis;
     double      epsilon = 0;
+    /// The Accuracy target epsilon was chosen for (0: epsilon as given).
+    double accuracy = 0;
 
     double flux = 0; ///< m^2/s per unit width; m^3/s (channel)
     /// Largest u on the profile: the surface velocity (plane, channel), the
