@@ -198,10 +198,14 @@ namespace cohflow::apps
     int
     plot(const TableOptions &o, const coupling::RheologyTable &t)
     {
-      const auto                      dir = o.output.empty() ?
-                                              std::filesystem::path("out") /
+      const auto dir = o.output.empty() ?
+                         std::filesystem::path("out") /
                            (o.table.stem().string() + "_figures") :
-                                              o.output;
+                         o.output;
+      // A second writer is refused, as for every verb's output directory.
+      const coupling::DirectoryLock   lock(dir,
+                                         "cohflow table plot " +
+                                           o.table.string());
       const coupling::OutputDirectory out(
         dir,
         o.force ? coupling::ExistingResults::overwrite :

@@ -4,7 +4,8 @@
 #      NaN) is plotted with what it has: exit 0, a note naming what is
 #      missing, every figure written, no word of gnuplot failing;
 #   2. a failed write of a picture (COHFLOW_FAULT_WRITE) is reported with
-#      its reason and leaves no such picture;
+#      its reason and leaves no such picture; an output directory another
+#      live run holds (its lock) is refused with exit 2, nothing written;
 #   3. on a real full disk (a 60 KiB tmpfs, when this user may mount one):
 #      exit 1 with the reason, and every PNG left is complete (gnuplot
 #      exits 0 with a truncated picture there).
@@ -43,6 +44,20 @@ grep -q "cannot write '.*fig4_cohesion.png': No space left on device" <<<"$log" 
 [ -e "$out/fault/fig4_cohesion.png" ] && fail "a failed write of fig4 left the file"
 [ -f "$out/fault/fig5_texture.png" ] || fail "the other figures were not written"
 
+# 2b. a directory held by another live process: refused, nothing written
+held=$out/held
+mkdir -p "$held"
+sleep 60 &
+holder=$!
+printf 'pid %s\nhost %s\nsince now\ncommand another run\n' "$holder" "$(hostname)" \
+  > "$held/.cohflow.lock"
+log=$("$cohflow" table plot "$campaign" --output "$held" 2>&1)
+rc=$?
+kill "$holder" 2>/dev/null
+[ $rc -eq 2 ] || fail "a held directory: exit $rc instead of 2: $log"
+grep -q "is in use by another run" <<<"$log" || fail "a held directory: no holder named: $log"
+ls "$held"/*.png >/dev/null 2>&1 && fail "a held directory was written into"
+
 # 3. a real full disk
 disk=$out/disk
 mkdir -p "$disk"
@@ -63,4 +78,4 @@ if mount -t tmpfs -o size=60k tmpfs "$disk" 2>/dev/null; then
 else
   echo "table_plot: cannot mount a tmpfs here (not root): real full disk not tried"
 fi
-echo "table_plot: NaN quantities skipped with a note, failed writes leave no picture"
+echo "table_plot: NaN quantities skipped with a note, a held directory refused, failed writes leave no picture"
