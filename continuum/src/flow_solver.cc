@@ -1134,10 +1134,10 @@ namespace cohflow::continuum
   {
     auto        &s      = problem.solver;
     const double target = s.accuracy;
-    summary.accuracy    = target;
     if (!(target > 0) || reference.profile.points.empty() ||
         reference.profile.no_steady_flow)
-      return;
+      return; // the channel: checked after the solve
+    summary.accuracy      = target;
     constexpr int decades = 6;
     const double  given   = s.regularization;
     double        e       = 0;

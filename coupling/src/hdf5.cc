@@ -518,20 +518,23 @@ namespace cohflow::coupling::hdf5
   std::optional<int>
   superblock_version(const std::filesystem::path &path)
   {
-    // HDF5 looks for its signature at 0, 512, 1024, 2048, ... (after a
-    // user block).
     static constexpr char signature[] = "\x89HDF\r\n\x1a\n";
     std::ifstream         in(path, std::ios::binary);
     std::error_code       ec;
     const auto            size = std::filesystem::file_size(path, ec);
-    for (std::uintmax_t at = 0; in && !ec && at + 9 <= size;
-         at                = at == 0 ? 512 : 2 * at)
+    if (!in || ec)
+      return std::nullopt;
+    // HDF5 looks for its signature at 0, 512, 1024, 2048, ... (after a
+    // user block).
+    std::uintmax_t at = 0;
+    while (at + 9 <= size)
       {
-                       char head[9] = {};
-                       if (!in.seekg(std::streamoff(at)) || !in.read(head, sizeof head))
+        char head[9] = {};
+        if (!in.seekg(std::streamoff(at)) || !in.read(head, sizeof head))
           break;
         if (std::equal(head, head + 8, signature))
           return static_cast<unsigned char>(head[8]);
+        at = at == 0 ? 512 : 2 * at;
       }
     return std::nullopt;
   }

@@ -64,7 +64,8 @@ namespace cohflow::continuum
     /// Sentences for the user: "" when nothing is unusual.
     std::string diagnosis;
     double      epsilon = 0;
-    /// The Accuracy target epsilon was chosen for (0: epsilon as given).
+    /// The Accuracy target epsilon was chosen for (0: epsilon as given,
+    /// also in the channel, whose estimate is checked after the solve).
     double accuracy = 0;
 
     double flux = 0; ///< m^2/s per unit width; m^3/s (channel)
