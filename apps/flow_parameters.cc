@@ -233,6 +233,14 @@ namespace cohflow::apps
                       str(d.refine_fraction),
                       Patterns::Double(0, 1),
                       "");
+    prm.declare_entry(
+      "Grading",
+      str(d.grading),
+      Patterns::Double(1, 4),
+      "Inclined channel: cells graded toward the side walls and the free "
+      "surface, whose corners limit the flux's convergence; the cell size "
+      "near them goes as (distance)^grading at every refinement. 1: "
+      "uniform.");
     prm.declare_entry("Coarsen fraction",
                       str(d.coarsen_fraction),
                       Patterns::Double(0, 1),
@@ -251,6 +259,7 @@ namespace cohflow::apps
     discretization.periodic_strip     = prm.get_bool("Periodic strip");
     discretization.refine_fraction    = prm.get_double("Refine fraction");
     discretization.coarsen_fraction   = prm.get_double("Coarsen fraction");
+    discretization.grading            = prm.get_double("Grading");
     prm.leave_subsection();
     if (discretization.refine_fraction + discretization.coarsen_fraction > 1)
       throw ParameterError({"Discretization"},

@@ -19,6 +19,7 @@
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/sparsity_tools.h>
@@ -345,15 +346,75 @@ namespace cohflow::continuum
     return std::max(scene->pressure(x[0], x[1]), p_min);
   }
 
+  namespace
+  {
+    /// The rectangle of a domain graded toward both x sides and the s_max
+    /// side: chart coordinates (xi, t) in [-1, 1] x [0, 1] map to
+    ///   x = x_c + w sign(xi) (1 - (1 - |xi|)^g),  s = s_min + h (1 - (1 -
+    ///   t)^g),
+    /// so that cells of equal chart size shrink as (distance)^g toward
+    /// those sides. New vertices of every global refinement are placed in
+    /// the chart: the grading holds on every mesh of the grid sequence
+    /// (adaptive cycles refine at midpoints, solve_adaptive_cycle()).
+    class GradedRectangle : public ChartManifold<dim, dim, dim>
+    {
+    public:
+      GradedRectangle(const FlowDomain &d)
+        : centre(0.5 * (d.x_min + d.x_max))
+        , half_width(0.5 * (d.x_max - d.x_min))
+        , s_min(d.s_min)
+        , height(d.s_max - d.s_min)
+        , g(d.grading)
+      {}
+
+      std::unique_ptr<Manifold<dim, dim>>
+      clone() const override
+      {
+        return std::make_unique<GradedRectangle>(*this);
+      }
+
+      Point<dim>
+      push_forward(const Point<dim> &chart) const override
+      {
+        const double xi = chart[0], t = chart[1];
+        return {centre + half_width *
+                           std::copysign(1 - std::pow(1 - std::abs(xi), g), xi),
+                s_min + height * (1 - std::pow(1 - t, g))};
+      }
+
+      Point<dim>
+      pull_back(const Point<dim> &x) const override
+      {
+        const double a = std::min(1.0, std::abs(x[0] - centre) / half_width);
+        const double b = std::clamp((x[1] - s_min) / height, 0.0, 1.0);
+        return {std::copysign(1 - std::pow(1 - a, 1 / g), x[0] - centre),
+                1 - std::pow(1 - b, 1 / g)};
+      }
+
+    private:
+      double centre, half_width, s_min, height, g;
+    };
+  } // namespace
+
   void
   FlowSolver::Implementation::make_grid()
   {
+    const bool graded = domain.grading > 1;
     GridGenerator::subdivided_hyper_rectangle(
       triangulation,
       {domain.cells_x, domain.cells_s},
-      Point<dim>(domain.x_min, domain.s_min),
-      Point<dim>(domain.x_max, domain.s_max),
+      graded ? Point<dim>(-1, 0) : Point<dim>(domain.x_min, domain.s_min),
+      graded ? Point<dim>(1, 1) : Point<dim>(domain.x_max, domain.s_max),
       true);
+    if (graded)
+      {
+        const GradedRectangle chart(domain);
+        GridTools::transform(
+          [&](const Point<dim> &p) { return chart.push_forward(p); },
+          triangulation);
+        triangulation.set_all_manifold_ids(1);
+        triangulation.set_manifold(1, chart);
+      }
     if (domain.periodic_x)
       {
         std::vector<GridTools::PeriodicFacePair<
@@ -1054,6 +1115,12 @@ namespace cohflow::continuum
   void
   FlowSolver::Implementation::solve_adaptive_cycle(const unsigned int cycle)
   {
+    // A graded mesh is graded by its global refinements; a locally refined
+    // cell's new vertices go to the midpoints again, where the hanging
+    // nodes' constraints (and MappingQ1 on the coarser neighbour) put
+    // them: a face vertex placed by the chart would not lie there and
+    // leave the mesh nonconforming.
+    triangulation.set_all_manifold_ids(numbers::flat_manifold_id);
     refine_mesh();
     pcout << "  cycle " << cycle << ": " << dof_handler.n_dofs() << " DoFs"
           << std::endl;

@@ -390,3 +390,36 @@ TEST(FlowVerification, AnAccuracyTargetChoosesTheRegularization)
             std::string::npos)
     << unreachable.diagnosis;
 }
+
+// The flux of a mu(I) channel like the shipped scene (27
+// degrees, 8 cm wide and 4 cm deep, no adaptive cycles): on uniform meshes
+// its successive differences halve with h (first order: the corners
+// where the side walls meet the free surface), on meshes graded toward
+// those sides with power 2 they fall four-fold (second order). Measured,
+// refinements 2-6: uniform 5.9e-3 ... 3.4e-4 relative, graded 4.0e-4 ...
+// 1.3e-6 (docs/flow.md). The bounds: 2 +- 0.5 and 4 +- 0.5 for the ratio
+// of the differences over refinements 2, 3, 4.
+TEST(FlowVerification, AGradedChannelMeshConvergesTheFluxAtSecondOrder)
+{
+  FlowCase c;
+  c.problem.geometry.scene                 = "inclined channel";
+  c.problem.geometry.depth                 = 0.04;
+  c.problem.geometry.half_width            = 0.04;
+  c.problem.geometry.angle                 = 27;
+  c.problem.discretization.coarse_cells    = 4;
+  c.problem.discretization.adaptive_cycles = 0;
+  const auto ratio                         = [&](double grading) {
+    c.problem.discretization.grading = grading;
+    std::vector<double> flux;
+    for (unsigned int r = 2; r <= 4; ++r)
+      {
+        c.problem.discretization.global_refinements = r;
+        const auto s                                = c.run();
+        EXPECT_TRUE(s.converged) << s.diagnosis;
+        flux.push_back(s.flux);
+      }
+    return (flux[1] - flux[0]) / (flux[2] - flux[1]);
+  };
+  EXPECT_NEAR(ratio(1), 2, 0.5);
+  EXPECT_NEAR(ratio(2), 4, 0.5);
+}

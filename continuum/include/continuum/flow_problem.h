@@ -33,6 +33,11 @@ namespace cohflow::continuum
     unsigned int adaptive_cycles  = 0; ///< Kelly refinement cycles after
     double       refine_fraction  = 0.3;
     double       coarsen_fraction = 0.0;
+    /// The inclined channel: cells graded toward the side walls and the
+    /// free surface (where they meet, the corners limit the flux's
+    /// convergence), the cell size there shrinking as (distance)^grading
+    /// on every refinement; 1: uniform.
+    double grading = 1;
   };
 
   struct NonlinearSolverSettings

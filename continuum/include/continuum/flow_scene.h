@@ -48,6 +48,9 @@ namespace cohflow::continuum
     /// The flux is per unit width: the integral of u divided by the
     /// domain's width (a strip standing for a 1D layer).
     bool flux_per_unit_width = false;
+    /// > 1: cells graded toward both x sides and the s_max side by this
+    /// power (Discretization::grading).
+    double grading = 1;
   };
 
   /// A strip of square cells along s: one column of them, two if

@@ -41,6 +41,7 @@ namespace cohflow::continuum
           d.cells_x = 2 * half;
           d.cells_s = n;
           d.walls   = {Side::x_min, Side::x_max, Side::s_min};
+          d.grading = discretization.grading;
           return d;
         }
       };
