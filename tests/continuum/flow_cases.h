@@ -74,6 +74,20 @@ namespace cohflow::testing
     return c;
   }
 
+  /// The shipped channel scene's cross-section: 80 mm x 40 mm at 27
+  /// degrees, mu(I), no adaptive cycles.
+  inline FlowCase
+  channel_case()
+  {
+    FlowCase c;
+    c.problem.geometry.scene                 = "inclined channel";
+    c.problem.geometry.depth                 = 0.04;
+    c.problem.geometry.half_width            = 0.04;
+    c.problem.geometry.angle                 = 27;
+    c.problem.discretization.adaptive_cycles = 0;
+    return c;
+  }
+
   inline FlowCase
   chute_case()
   {

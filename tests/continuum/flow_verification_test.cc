@@ -401,14 +401,8 @@ TEST(FlowVerification, AnAccuracyTargetChoosesTheRegularization)
 // of the differences over refinements 2, 3, 4.
 TEST(FlowVerification, AGradedChannelMeshConvergesTheFluxAtSecondOrder)
 {
-  FlowCase c;
-  c.problem.geometry.scene                 = "inclined channel";
-  c.problem.geometry.depth                 = 0.04;
-  c.problem.geometry.half_width            = 0.04;
-  c.problem.geometry.angle                 = 27;
-  c.problem.discretization.coarse_cells    = 4;
-  c.problem.discretization.adaptive_cycles = 0;
-  const auto ratio                         = [&](double grading) {
+  FlowCase   c     = channel_case();
+  const auto ratio = [&](double grading) {
     c.problem.discretization.grading = grading;
     std::vector<double> flux;
     for (unsigned int r = 2; r <= 4; ++r)

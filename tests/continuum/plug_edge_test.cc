@@ -187,11 +187,9 @@ TEST(PlugEdge, ChannelReportsItsEstimatorAndAPlugNoThinnerThanThePlanes)
   // thinner than the plane's exact edge (6.65 mm at fc = 1 N/m; measured
   // 8.73 mm), and it
   // lies inside the layer.
-  FlowCase c                                  = cohesive_plane_case(1.0);
-  c.problem.geometry.scene                    = "inclined channel";
-  c.problem.geometry.depth                    = 0.04;
-  c.problem.geometry.half_width               = 0.04;
-  c.problem.geometry.angle                    = 27;
+  FlowCase c                                  = channel_case();
+  c.model                                     = "cohesive mu(I)";
+  c.rheology.grains.adhesion_force            = 1.0;
   c.problem.discretization.coarse_cells       = 2;
   c.problem.discretization.global_refinements = 2;
   c.problem.discretization.adaptive_cycles    = 1;
