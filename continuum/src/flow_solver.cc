@@ -253,10 +253,12 @@ namespace cohflow::continuum
     public:
       FlowPostprocessor(const coupling::Rheology                 &law,
                         std::function<double(const Point<dim> &)> pressure,
-                        double                                    epsilon)
+                        double                                    epsilon,
+                        double                                    p_floor)
         : law(law)
         , pressure(std::move(pressure))
         , epsilon(epsilon)
+        , p_floor(p_floor)
       {}
 
       void
@@ -273,6 +275,11 @@ namespace cohflow::continuum
             out[q](2)       = law.inertial_number(gd, p);
             out[q](3)       = v.viscosity;
             out[q](4)       = v.viscosity * gd;
+            // Marks where the values are the numerics', not the flow's:
+            // p clamped at the floor (the free surface, the channel's top
+            // corners), Ic clamped below 1 (I -> infinity there).
+            out[q](5) = p <= p_floor ? 1 : 0;
+            out[q](6) = v.stress.ic_clamped ? 1 : 0;
           }
       }
 
@@ -283,7 +290,9 @@ namespace cohflow::continuum
                 "pressure",
                 "inertial_number",
                 "viscosity",
-                "shear_stress"};
+                "shear_stress",
+                "at_pressure_floor",
+                "ic_clamped"};
       }
 
       UpdateFlags
@@ -295,7 +304,7 @@ namespace cohflow::continuum
     private:
       const coupling::Rheology                       &law;
       const std::function<double(const Point<dim> &)> pressure;
-      const double                                    epsilon;
+      const double                                    epsilon, p_floor;
     };
 
     // The coverage of every rank: counts add up, ranges widen.
@@ -1011,7 +1020,7 @@ namespace cohflow::continuum
   {
     TimerOutput::Scope      t(*timer, "output");
     const FlowPostprocessor postprocessor(
-      law, [this](const Point<dim> &x) { return pressure(x); }, epsilon);
+      law, [this](const Point<dim> &x) { return pressure(x); }, epsilon, p_min);
     DataOut<dim> data_out;
     data_out.attach_dof_handler(dof_handler);
     data_out.add_data_vector(solution, "u");

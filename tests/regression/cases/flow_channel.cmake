@@ -11,3 +11,10 @@ cohflow_regression(flow_channel VERB flow
 cohflow_regression(flow_channel_mpi VERB flow RANKS 2
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_channel_small.prm
   ABS 1e-6 REL 1e-6)
+# The VTU output marks the values at the pressure floor and where Ic was
+# clamped (prm/flow_vtu_marks.sh).
+add_test(NAME regression.flow_vtu_marks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_vtu_marks.sh
+          $<TARGET_FILE:cohflow> ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_channel_small.prm
+          ${CMAKE_CURRENT_BINARY_DIR}/flow_vtu_marks)
+set_tests_properties(regression.flow_vtu_marks PROPERTIES LABELS regression TIMEOUT 300)
