@@ -47,6 +47,8 @@
 #include <vector>
 
 #include "flow_curve.h"
+#include "flow_mesh.h"
+#include "flow_postprocessor.h"
 #include "nonlinear_solver.h"
 #include "profile_files.h"
 #include "reporting.h"
@@ -248,65 +250,6 @@ namespace cohflow::continuum
     };
 
     // Derived fields for ParaView: shear rate, p, I, eta_eff, stress.
-    class FlowPostprocessor : public DataPostprocessor<dim>
-    {
-    public:
-      FlowPostprocessor(const coupling::Rheology                 &law,
-                        std::function<double(const Point<dim> &)> pressure,
-                        double                                    epsilon,
-                        double                                    p_floor)
-        : law(law)
-        , pressure(std::move(pressure))
-        , epsilon(epsilon)
-        , p_floor(p_floor)
-      {}
-
-      void
-      evaluate_scalar_field(const DataPostprocessorInputs::Scalar<dim> &in,
-                            std::vector<Vector<double>> &out) const override
-      {
-        for (unsigned int q = 0; q < in.solution_gradients.size(); ++q)
-          {
-            const double gd = in.solution_gradients[q].norm();
-            const double p  = pressure(in.evaluation_points[q]);
-            const auto   v  = law.viscosity(gd, p, epsilon);
-            out[q](0)       = gd;
-            out[q](1)       = p;
-            out[q](2)       = law.inertial_number(gd, p);
-            out[q](3)       = v.viscosity;
-            out[q](4)       = v.viscosity * gd;
-            // Marks where the values are the numerics', not the flow's:
-            // p clamped at the floor (the free surface, the channel's top
-            // corners), Ic clamped below 1 (I -> infinity there).
-            out[q](5) = p <= p_floor ? 1 : 0;
-            out[q](6) = v.stress.ic_clamped ? 1 : 0;
-          }
-      }
-
-      std::vector<std::string>
-      get_names() const override
-      {
-        return {"shear_rate",
-                "pressure",
-                "inertial_number",
-                "viscosity",
-                "shear_stress",
-                "at_pressure_floor",
-                "ic_clamped"};
-      }
-
-      UpdateFlags
-      get_needed_update_flags() const override
-      {
-        return update_gradients | update_quadrature_points;
-      }
-
-    private:
-      const coupling::Rheology                       &law;
-      const std::function<double(const Point<dim> &)> pressure;
-      const double                                    epsilon, p_floor;
-    };
-
     // The coverage of every rank: counts add up, ranges widen.
     coupling::QueryCoverage
     over_all_ranks(coupling::QueryCoverage c, const MPI_Comm comm)
@@ -355,55 +298,6 @@ namespace cohflow::continuum
     return std::max(scene->pressure(x[0], x[1]), p_min);
   }
 
-  namespace
-  {
-    /// The rectangle of a domain graded toward both x sides and the s_max
-    /// side: chart coordinates (xi, t) in [-1, 1] x [0, 1] map to
-    ///   x = x_c + w sign(xi) (1 - (1 - |xi|)^g),  s = s_min + h (1 - (1 -
-    ///   t)^g),
-    /// so that cells of equal chart size shrink as (distance)^g toward
-    /// those sides. New vertices of every global refinement are placed in
-    /// the chart: the grading holds on every mesh of the grid sequence
-    /// (adaptive cycles refine at midpoints, solve_adaptive_cycle()).
-    class GradedRectangle : public ChartManifold<dim, dim, dim>
-    {
-    public:
-      GradedRectangle(const FlowDomain &d)
-        : centre(0.5 * (d.x_min + d.x_max))
-        , half_width(0.5 * (d.x_max - d.x_min))
-        , s_min(d.s_min)
-        , height(d.s_max - d.s_min)
-        , g(d.grading)
-      {}
-
-      std::unique_ptr<Manifold<dim, dim>>
-      clone() const override
-      {
-        return std::make_unique<GradedRectangle>(*this);
-      }
-
-      Point<dim>
-      push_forward(const Point<dim> &chart) const override
-      {
-        const double xi = chart[0], t = chart[1];
-        return {centre + half_width *
-                           std::copysign(1 - std::pow(1 - std::abs(xi), g), xi),
-                s_min + height * (1 - std::pow(1 - t, g))};
-      }
-
-      Point<dim>
-      pull_back(const Point<dim> &x) const override
-      {
-        const double a = std::min(1.0, std::abs(x[0] - centre) / half_width);
-        const double b = std::clamp((x[1] - s_min) / height, 0.0, 1.0);
-        return {std::copysign(1 - std::pow(1 - a, 1 / g), x[0] - centre),
-                1 - std::pow(1 - b, 1 / g)};
-      }
-
-    private:
-      double centre, half_width, s_min, height, g;
-    };
-  } // namespace
 
   void
   FlowSolver::Implementation::make_grid()

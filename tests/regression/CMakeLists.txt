@@ -66,6 +66,17 @@ function(cohflow_regression name)
     PROCESSORS ${R_RANKS} TIMEOUT 600)
 endfunction()
 
+# regression.NAME: `bash prm/SCRIPT COHFLOW SOURCE_DIR OUT` (OUT is
+# NAME's directory in the build tree), a script that says what it checks.
+function(cohflow_script_test name script timeout)
+  add_test(NAME regression.${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/${script}
+            $<TARGET_FILE:cohflow> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set_tests_properties(regression.${name} PROPERTIES LABELS regression
+    TIMEOUT ${timeout})
+endfunction()
+
 file(GLOB case_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cases/*.cmake)
 foreach(case ${case_files})
   include(${case})

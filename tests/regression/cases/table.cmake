@@ -10,16 +10,8 @@ set_tests_properties(regression.table_law PROPERTIES LABELS regression TIMEOUT 1
 # `cohflow table plot`: a table with NaN quantities (the closed-form one) is
 # plotted with what it has, a failed or short write leaves no picture
 # (prm/table_plot.sh says what is checked).
-add_test(NAME regression.table_plot
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/table_plot.sh
-          $<TARGET_FILE:cohflow> ${PROJECT_SOURCE_DIR}
-          ${CMAKE_CURRENT_BINARY_DIR}/table_plot)
-set_tests_properties(regression.table_plot PROPERTIES LABELS regression TIMEOUT 300)
+cohflow_script_test(table_plot table_plot.sh 300)
 # `cohflow table upgrade`: the earliest HDF5 format (no metadata checksums)
 # is refused by the other verbs and upgraded by this one
 # (prm/table_upgrade.sh says what is checked).
-add_test(NAME regression.table_upgrade
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/prm/table_upgrade.sh
-          $<TARGET_FILE:cohflow> ${PROJECT_SOURCE_DIR}
-          ${CMAKE_CURRENT_BINARY_DIR}/table_upgrade)
-set_tests_properties(regression.table_upgrade PROPERTIES LABELS regression TIMEOUT 120)
+cohflow_script_test(table_upgrade table_upgrade.sh 120)
