@@ -316,6 +316,14 @@ namespace cohflow::apps
                       str(d.linear_tolerance),
                       Patterns::Double(1e-14, 1e-1),
                       "Relative, CG + AMG.");
+    prm.declare_entry(
+      "Linear solver",
+      "automatic",
+      Patterns::Selection("automatic|AMG CG|direct"),
+      "How each linearized system is solved: AMG-preconditioned CG, or a "
+      "sparse direct factorization (Trilinos Amesos KLU). automatic: direct "
+      "on the plane's and the chute's strips (a banded matrix, O(N) per "
+      "solve), AMG CG on the channel's cross-section.");
     prm.declare_entry("Tangent safety",
                       str(d.tangent_safety),
                       Patterns::Double(1e-12, 1),
@@ -338,6 +346,11 @@ namespace cohflow::apps
     solver.tolerance             = prm.get_double("Tolerance");
     solver.linear_tolerance      = prm.get_double("Linear tolerance");
     solver.tangent_safety        = prm.get_double("Tangent safety");
+    const std::string linear     = prm.get("Linear solver");
+    solver.linear_solver =
+      linear == "direct" ? continuum::LinearSolver::direct :
+      linear == "AMG CG" ? continuum::LinearSolver::amg_cg :
+                           continuum::LinearSolver::automatic;
     prm.leave_subsection();
   }
 
@@ -389,17 +402,18 @@ namespace cohflow::apps
 
   // Global refinements = 12 is in the Pattern, and ran silently until
   // std::bad_alloc: the mesh's memory is estimated from the coarse cells,
-  // the refinements (each 4 times the cells) and the adaptive cycles (each
-  // at most 1 + 3 x Refine fraction times), and a run that cannot fit into
-  // the machines' memory is refused before anything is written.
+  // the refinements (each 4 times the cells, 2 on a strip) and the adaptive
+  // cycles (each at most 1 + 3 x Refine fraction times), and a run that cannot
+  // fit into the machines' memory is refused before anything is written.
   void
   FlowParameters::refuse_meshes_beyond_memory() const
   {
     const auto &d = discretization.discretization;
     const auto  domain =
       continuum::create_scene(scene.geometry, grains.grains)->domain(d);
-    const double cells = double(domain.cells_x) * domain.cells_s *
-                         std::pow(4.0, d.global_refinements) *
+    const double per_refinement = domain.refine_rows_only ? 2 : 4;
+    const double cells          = double(domain.cells_x) * domain.cells_s *
+                         std::pow(per_refinement, d.global_refinements) *
                          std::pow(1 + 3 * d.refine_fraction, d.adaptive_cycles);
     const double dofs = cells * d.degree * d.degree;
     // Measured with `cohflow flow` (inclined channel, Q2, one rank): 335 MB

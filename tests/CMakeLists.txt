@@ -28,7 +28,9 @@ cohflow_unit_tests(test_coupling coupling cohflow_coupling)
 file(GLOB sources CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/continuum/*.cc ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cc)
 add_executable(test_app ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/mpi_gtest_main.cc)
-target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# continuum/src: the solver's deal.II helpers tested on their own.
+target_include_directories(test_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/continuum/src)
 target_compile_definitions(test_app PRIVATE
   COHFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COHFLOW_BINARY="$<TARGET_FILE:cohflow>")

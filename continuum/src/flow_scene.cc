@@ -57,13 +57,15 @@ namespace cohflow::continuum
     const unsigned int columns = discretization.periodic_strip ? 2 : 1;
     const double       L       = s_max - s_min;
     d.x_min                    = 0;
-    d.x_max                    = columns * L / n;
-    d.s_min                    = s_min;
-    d.s_max                    = s_max;
-    d.cells_x                  = columns;
-    d.cells_s                  = n;
-    d.periodic_x               = discretization.periodic_strip;
-    d.flux_per_unit_width      = true;
+    d.x_max =
+      columns * L / (n * std::pow(2.0, discretization.global_refinements));
+    d.s_min               = s_min;
+    d.s_max               = s_max;
+    d.cells_x             = columns;
+    d.cells_s             = n;
+    d.periodic_x          = discretization.periodic_strip;
+    d.flux_per_unit_width = true;
+    d.refine_rows_only    = true;
     return d;
   }
 

@@ -52,6 +52,7 @@
 #include "nonlinear_solver.h"
 #include "profile_files.h"
 #include "reporting.h"
+#include "strip_profile.h"
 
 namespace cohflow::continuum
 {
@@ -86,7 +87,7 @@ namespace cohflow::continuum
       tangent.mode        = Linearization::newton;
       tangent.with_matrix = true;
       assemble_system(solution, tangent);
-      return triangulation.n_locally_owned_active_cells();
+      return triangulation->n_locally_owned_active_cells();
     }
 
   private:
@@ -137,6 +138,8 @@ namespace cohflow::continuum
     /// solution is interpolated to the new mesh.
     void
     refine_mesh(bool everywhere = false);
+    void
+    double_strip_rows();
     unsigned int
     n_coarse_levels() const
     {
@@ -199,9 +202,13 @@ namespace cohflow::continuum
     std::unique_ptr<dealii::TimerOutput> timer;
     OutputSettings                       output;
 
-    dealii::parallel::distributed::Triangulation<dim> triangulation;
-    dealii::FE_Q<dim>                                 fe;
-    dealii::DoFHandler<dim>                           dof_handler;
+    using Mesh = dealii::parallel::distributed::Triangulation<dim>;
+    std::unique_ptr<Mesh> triangulation; ///< replaced on a strip (make_grid())
+    dealii::FE_Q<dim>     fe;
+    dealii::DoFHandler<dim> dof_handler;
+    /// Global refinements of the current mesh (a strip's rows: cells_s
+    /// times 2^level).
+    unsigned int                     mesh_level = 0;
     dealii::IndexSet                 locally_owned, locally_relevant;
     LinearSystem                     system;
     MPIVector                        solution;      ///< ghosted
@@ -285,9 +292,9 @@ namespace cohflow::continuum
     , p_max(scene->max_pressure())
     , p_min(problem.solver.pressure_floor * p_max)
     , pcout(std::cout, false)
-    , triangulation(communicator)
+    , triangulation(std::make_unique<Mesh>(communicator))
     , fe(problem.discretization.degree)
-    , dof_handler(triangulation)
+    , dof_handler(*triangulation)
     , epsilon(problem.solver.regularization)
     , reference(scene->reference(law, problem.solver.pressure_floor))
   {}
@@ -299,13 +306,19 @@ namespace cohflow::continuum
   }
 
 
+  // The mesh of global refinement mesh_level: the coarse rectangle refined
+  // mesh_level times, or a strip's rows multiplied by 2^mesh_level (its
+  // finest cells square, strip_domain()).
   void
   FlowSolver::Implementation::make_grid()
   {
-    const bool graded = domain.grading > 1;
+    Mesh              &mesh   = *triangulation;
+    const bool         graded = domain.grading > 1;
+    const unsigned int rows =
+      domain.refine_rows_only ? domain.cells_s << mesh_level : domain.cells_s;
     GridGenerator::subdivided_hyper_rectangle(
-      triangulation,
-      {domain.cells_x, domain.cells_s},
+      mesh,
+      {domain.cells_x, rows},
       graded ? Point<dim>(-1, 0) : Point<dim>(domain.x_min, domain.s_min),
       graded ? Point<dim>(1, 1) : Point<dim>(domain.x_max, domain.s_max),
       true);
@@ -313,22 +326,37 @@ namespace cohflow::continuum
       {
         const GradedRectangle chart(domain);
         GridTools::transform(
-          [&](const Point<dim> &p) { return chart.push_forward(p); },
-          triangulation);
-        triangulation.set_all_manifold_ids(1);
-        triangulation.set_manifold(1, chart);
+          [&](const Point<dim> &p) { return chart.push_forward(p); }, mesh);
+        mesh.set_all_manifold_ids(1);
+        mesh.set_manifold(1, chart);
       }
     if (domain.periodic_x)
       {
-        std::vector<GridTools::PeriodicFacePair<
-          parallel::distributed::Triangulation<dim>::cell_iterator>>
-          pairs;
-        GridTools::collect_periodic_faces(triangulation, 0, 1, 0, pairs);
-        triangulation.add_periodicity(pairs);
+        std::vector<GridTools::PeriodicFacePair<Mesh::cell_iterator>> pairs;
+        GridTools::collect_periodic_faces(mesh, 0, 1, 0, pairs);
+        mesh.add_periodicity(pairs);
       }
-    // Grid sequencing: the first solve is on a coarser mesh (run()).
-    triangulation.refine_global(problem.discretization.global_refinements -
-                                n_coarse_levels());
+    if (!domain.refine_rows_only)
+      mesh.refine_global(mesh_level);
+  }
+
+  // A strip's next global refinement: a new mesh with twice the rows, the
+  // profile carried over exactly (StripProfile); the old mesh goes once the
+  // DoFHandler has left it.
+  void
+  FlowSolver::Implementation::double_strip_rows()
+  {
+    const StripProfile profile(dof_handler, solution, comm);
+    auto old = std::exchange(triangulation, std::make_unique<Mesh>(comm));
+    ++mesh_level;
+    make_grid();
+    dof_handler.reinit(*triangulation);
+    old.reset();
+    setup_system();
+    MPIVector transferred(locally_owned, comm);
+    VectorTools::interpolate(dof_handler, profile, transferred);
+    system.constraints.distribute(transferred);
+    solution = transferred;
   }
 
   void
@@ -365,6 +393,10 @@ namespace cohflow::continuum
     system.update.reinit(locally_owned, comm);
     system.rhs.reinit(locally_owned, comm);
     system.higher_order_elements = fe.degree > 1;
+    const auto solver            = problem.solver.linear_solver;
+    system.direct =
+      solver == LinearSolver::direct ||
+      (solver == LinearSolver::automatic && domain.refine_rows_only);
     nonlinear->reinit(locally_owned, locally_relevant, comm);
 
     // ||F||: the residual at u = 0 is minus the load vector.
@@ -506,7 +538,7 @@ namespace cohflow::continuum
   {
     if (!problem.solver.primal_dual_newton)
       return false;
-    const std::size_t n_points = triangulation.n_active_cells() * n_q;
+    const std::size_t n_points = triangulation->n_active_cells() * n_q;
     const bool        restart  = dual.accepted.size() != n_points;
     if (restart)
       dual.accepted.assign(n_points, Tensor<1, dim>());
@@ -704,29 +736,31 @@ namespace cohflow::continuum
   void
   FlowSolver::Implementation::refine_mesh(const bool everywhere)
   {
+    if (everywhere && domain.refine_rows_only)
+      return double_strip_rows();
     if (everywhere)
-      for (const auto &cell : triangulation.active_cell_iterators())
+      for (const auto &cell : triangulation->active_cell_iterators())
         if (cell->is_locally_owned())
           cell->set_refine_flag();
     if (!everywhere)
       {
-        Vector<float> indicators(triangulation.n_active_cells());
+        Vector<float> indicators(triangulation->n_active_cells());
         KellyErrorEstimator<dim>::estimate(dof_handler,
                                            QGauss<dim - 1>(fe.degree + 1),
                                            {},
                                            solution,
                                            indicators);
         parallel::distributed::GridRefinement::refine_and_coarsen_fixed_number(
-          triangulation,
+          *triangulation,
           indicators,
           problem.discretization.refine_fraction,
           problem.discretization.coarsen_fraction);
       }
     parallel::distributed::SolutionTransfer<dim, MPIVector> transfer(
       dof_handler);
-    triangulation.prepare_coarsening_and_refinement();
+    triangulation->prepare_coarsening_and_refinement();
     transfer.prepare_for_coarsening_and_refinement(solution);
-    triangulation.execute_coarsening_and_refinement();
+    triangulation->execute_coarsening_and_refinement();
     setup_system();
     MPIVector transferred(locally_owned, comm);
     transfer.interpolate(transferred);
@@ -827,7 +861,7 @@ namespace cohflow::continuum
   FlowSolver::Implementation::compare_with_reference()
   {
     const ReferenceVelocity velocity(reference.velocity);
-    Vector<float>           cellwise(triangulation.n_active_cells());
+    Vector<float>           cellwise(triangulation->n_active_cells());
     const QGauss<dim>       error_quadrature(fe.degree + 3);
     VectorTools::integrate_difference(dof_handler,
                                       solution,
@@ -836,7 +870,7 @@ namespace cohflow::continuum
                                       error_quadrature,
                                       VectorTools::L2_norm);
     const double error =
-      VectorTools::compute_global_error(triangulation,
+      VectorTools::compute_global_error(*triangulation,
                                         cellwise,
                                         VectorTools::L2_norm);
     MPIVector zero(locally_owned, locally_relevant, comm);
@@ -846,7 +880,7 @@ namespace cohflow::continuum
                                       cellwise,
                                       error_quadrature,
                                       VectorTools::L2_norm);
-    const double norm = VectorTools::compute_global_error(triangulation,
+    const double norm = VectorTools::compute_global_error(*triangulation,
                                                           cellwise,
                                                           VectorTools::L2_norm);
     summary.reference = reference.name;
@@ -870,7 +904,7 @@ namespace cohflow::continuum
       surface = std::max(surface, pt.u);
     summary.surface_velocity = surface;
     summary.flux             = flux();
-    summary.n_cells          = triangulation.n_global_active_cells();
+    summary.n_cells          = triangulation->n_global_active_cells();
     summary.n_dofs           = dof_handler.n_dofs();
     if (reference.velocity)
       compare_with_reference();
@@ -919,8 +953,8 @@ namespace cohflow::continuum
     data_out.attach_dof_handler(dof_handler);
     data_out.add_data_vector(solution, "u");
     data_out.add_data_vector(solution, postprocessor);
-    Vector<float> subdomain(triangulation.n_active_cells());
-    subdomain = static_cast<float>(triangulation.locally_owned_subdomain());
+    Vector<float> subdomain(triangulation->n_active_cells());
+    subdomain = static_cast<float>(triangulation->locally_owned_subdomain());
     data_out.add_data_vector(subdomain, "subdomain");
     data_out.build_patches(fe.degree);
 
@@ -1023,7 +1057,7 @@ namespace cohflow::continuum
     // nodes' constraints (and MappingQ1 on the coarser neighbour) put
     // them: a face vertex placed by the chart would not lie there and
     // leave the mesh nonconforming.
-    triangulation.set_all_manifold_ids(numbers::flat_manifold_id);
+    triangulation->set_all_manifold_ids(numbers::flat_manifold_id);
     refine_mesh();
     pcout << "  cycle " << cycle << ": " << dof_handler.n_dofs() << " DoFs"
           << std::endl;
@@ -1194,6 +1228,8 @@ namespace cohflow::continuum
   {
     const auto start = std::chrono::steady_clock::now();
     start_run(out);
+    // Grid sequencing: the first solve is on a coarser mesh.
+    mesh_level = problem.discretization.global_refinements - n_coarse_levels();
     make_grid();
     setup_system();
     pcout << summary.scene << " (" << law.name()

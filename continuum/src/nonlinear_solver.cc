@@ -539,6 +539,8 @@ namespace cohflow::continuum
   unsigned int
   NonlinearSolver::solve(const double relative_tolerance)
   {
+    if (system.direct)
+      return solve_directly();
     TimerOutput::Scope t(log.timer, "linear solve");
     const auto         start    = std::chrono::steady_clock::now();
     const double       rhs_norm = system.rhs.l2_norm();
@@ -626,10 +628,7 @@ namespace cohflow::continuum
       }
     if (!converged)
       {
-        SolverControl                  direct_control;
-        TrilinosWrappers::SolverDirect direct(direct_control);
-        system.update = 0;
-        direct.solve(system.matrix, system.update, system.rhs);
+        factorize_and_solve();
         log.summary.diagnosis += "CG stalled once; a direct solve was used. ";
       }
     system.constraints.distribute(system.update);
@@ -637,6 +636,29 @@ namespace cohflow::continuum
     log.summary.linear_iterations += iterations;
     log.summary.linear_solve_time += seconds_since(start);
     return iterations;
+  }
+
+  void
+  NonlinearSolver::factorize_and_solve()
+  {
+    SolverControl                  control;
+    TrilinosWrappers::SolverDirect direct(control);
+    system.update = 0;
+    direct.solve(system.matrix, system.update, system.rhs);
+  }
+
+  // Exact to round-off: no iterations, nothing reused (the factorization of
+  // a strip's banded matrix costs about as much as a few CG iterations).
+  unsigned int
+  NonlinearSolver::solve_directly()
+  {
+    TimerOutput::Scope t(log.timer, "linear solve");
+    const auto         start = std::chrono::steady_clock::now();
+    factorize_and_solve();
+    system.constraints.distribute(system.update);
+    ++log.summary.linear_solves;
+    log.summary.linear_solve_time += seconds_since(start);
+    return 0;
   }
 
   // The residual that the exact discrete solution U* would show once
@@ -686,7 +708,8 @@ namespace cohflow::continuum
   // The yardstick for the nonlinear solve (design section 9): one linear
   // solve of the same size done from scratch, i.e. assemble the Newton
   // tangent at the solution, build a fresh AMG, CG from zero to
-  // `Linear tolerance`. Nothing of it is kept.
+  // `Linear tolerance` (or factorize, LinearSystem::direct). Nothing of it
+  // is kept.
   void
   NonlinearSolver::measure_one_linear_solve()
   {
@@ -697,23 +720,27 @@ namespace cohflow::continuum
     tangent.with_matrix       = true;
     tangent.restart_direction = true;
     assemble(solution, tangent);
-    TrilinosWrappers::PreconditionAMG fresh;
-    initialize_amg(fresh);
     SolverControl control(5000,
                           settings.linear_tolerance * system.rhs.l2_norm(),
                           false,
                           false);
-    system.update = 0;
-    try
-      {
-        SolverCG<MPIVector> cg(control);
-        cg.solve(system.matrix, system.update, system.rhs, fresh);
-      }
-    catch (const SolverControl::NoConvergence &)
-      {}
-    log.summary.one_linear_solve_time       = seconds_since(start);
-    log.summary.one_linear_solve_cpu_time   = cpu_seconds() - cpu0;
-    log.summary.one_linear_solve_iterations = control.last_step();
-    matrix_ready                            = false;
+    if (system.direct)
+      factorize_and_solve();
+    else
+      try
+        {
+          TrilinosWrappers::PreconditionAMG fresh;
+          initialize_amg(fresh);
+          system.update = 0;
+          SolverCG<MPIVector> cg(control);
+          cg.solve(system.matrix, system.update, system.rhs, fresh);
+        }
+      catch (const SolverControl::NoConvergence &)
+        {}
+    log.summary.one_linear_solve_time     = seconds_since(start);
+    log.summary.one_linear_solve_cpu_time = cpu_seconds() - cpu0;
+    log.summary.one_linear_solve_iterations =
+      system.direct ? 0 : control.last_step();
+    matrix_ready = false;
   }
 } // namespace cohflow::continuum

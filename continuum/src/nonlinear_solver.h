@@ -45,6 +45,8 @@ namespace cohflow::continuum
     MPIVector                              update; ///< the solved step
     /// Q_k with k > 1 (the AMG is told).
     bool higher_order_elements = false;
+    /// Factorize instead of AMG-CG (LinearSolver::direct).
+    bool direct = false;
   };
 
   /// A line-search trial u = u0 + lambda du (du ghosted): the accepted
@@ -197,6 +199,11 @@ namespace cohflow::continuum
     roundoff_floor() const;
     void
     initialize_amg(dealii::TrilinosWrappers::PreconditionAMG &amg) const;
+    /// system.update = the matrix's factorization applied to the rhs.
+    void
+    factorize_and_solve();
+    unsigned int
+    solve_directly();
 
     const NonlinearSolverSettings &settings;
     NonlinearProblem              &problem;

@@ -85,9 +85,12 @@ TEST(FlowScene, DomainsMatchTheirDiscretization)
   EXPECT_TRUE(chute.periodic_x);
   EXPECT_TRUE(chute.flux_per_unit_width);
   EXPECT_DOUBLE_EQ(chute.s_min, -0.02);
-  EXPECT_DOUBLE_EQ(chute.x_max, 2 * 0.04 / 8); // square cells
+  EXPECT_TRUE(chute.refine_rows_only); // the 1D problem: rows, not columns
+  // Square cells on the finest mesh (8 x 2^3 rows over the 0.04 m width).
+  EXPECT_DOUBLE_EQ(chute.x_max, 2 * 0.04 / (8 << d.global_refinements));
   const auto channel = scene("inclined channel")->domain(d);
-  EXPECT_FALSE(channel.periodic_x);   // a cross-section is never a strip
+  EXPECT_FALSE(channel.periodic_x); // a cross-section is never a strip
+  EXPECT_FALSE(channel.refine_rows_only);
   EXPECT_EQ(channel.cells_x % 2, 0u); // y = 0 is a mesh line
   EXPECT_EQ(channel.walls.size(), 3u);
 }

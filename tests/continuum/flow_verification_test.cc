@@ -179,6 +179,35 @@ TEST(FlowVerification, PeriodicStripEqualsZeroFluxStrip)
   EXPECT_NEAR(b.reference_l2_error.value(), a.reference_l2_error.value(), 1e-6);
 }
 
+TEST(FlowVerification, AStripIsRefinedAlongItsProfileOnly)
+{
+  // The plane's 1D problem on one column of cells: each refinement doubles
+  // the rows, so Q2 has 3 DoFs per node across the depth (2 x rows + 1
+  // nodes), not (2 x rows + 1)^2. Its banded matrix is factorized
+  // (Linear solver = automatic); AMG-CG on the same mesh gives the same
+  // solution to the solvers' tolerances (Newton 1e-7 ||F||, CG 1e-8).
+  auto c = cohesive_plane_case(1.0);
+  for (const unsigned int r : {3u, 5u})
+    {
+      c.problem.discretization.global_refinements = r;
+      const auto s                                = c.run();
+      ASSERT_TRUE(s.converged) << s.diagnosis;
+      const std::size_t rows = 8u << r;
+      EXPECT_EQ(s.n_cells, rows);
+      EXPECT_EQ(s.n_dofs, 3 * (2 * rows + 1));
+      EXPECT_EQ(s.linear_iterations, 0u) << "direct solves";
+      c.problem.solver.linear_solver = continuum::LinearSolver::amg_cg;
+      const auto amg                 = c.run();
+      c.problem.solver.linear_solver = continuum::LinearSolver::automatic;
+      ASSERT_TRUE(amg.converged) << amg.diagnosis;
+      EXPECT_GT(amg.linear_iterations, 0u);
+      EXPECT_NEAR(amg.flux, s.flux, 1e-6 * s.flux);
+      EXPECT_NEAR(amg.reference_l2_error.value(),
+                  s.reference_l2_error.value(),
+                  1e-6);
+    }
+}
+
 TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
 {
   // The round-off floor of |R|/|F| (the residual of the exact discrete

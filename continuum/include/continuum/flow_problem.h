@@ -40,6 +40,18 @@ namespace cohflow::continuum
     double grading = 1;
   };
 
+  /// How each linearized system is solved.
+  enum class LinearSolver
+  {
+    /// direct on a strip, AMG-preconditioned CG on a 2D domain.
+    automatic,
+    amg_cg,
+    /// A sparse factorization (Trilinos Amesos, KLU) of every matrix: on a
+    /// strip, whose matrix is banded, O(N) per solve where AMG-CG's
+    /// iterations grow with the mesh and the plug's viscosity contrast.
+    direct
+  };
+
   struct NonlinearSolverSettings
   {
     /// epsilon in gammadot_reg = sqrt(gammadot^2 + epsilon^2) [1/s].
@@ -70,7 +82,8 @@ namespace cohflow::continuum
     double tolerance = 1e-7;
     /// Relative CG tolerance per solve; with inexact_newton the tightest
     /// one used (Eisenstat-Walker forcing terms above it).
-    double linear_tolerance = 1e-8;
+    double       linear_tolerance = 1e-8;
+    LinearSolver linear_solver    = LinearSolver::automatic;
     /// Eisenstat-Walker (choice 2) forcing terms: loose CG early, tight
     /// only where Newton converges quadratically.
     bool inexact_newton = true;

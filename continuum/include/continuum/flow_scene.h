@@ -51,12 +51,18 @@ namespace cohflow::continuum
     /// > 1: cells graded toward both x sides and the s_max side by this
     /// power (Discretization::grading).
     double grading = 1;
+    /// A strip standing for a 1D profile: each global refinement doubles
+    /// its rows and keeps its columns, so that its DoFs grow like the
+    /// nodes across the profile, not like their square (adaptive cycles
+    /// still split cells in four).
+    bool refine_rows_only = false;
   };
 
-  /// A strip of square cells along s: one column of them, two if
-  /// periodic (p4est does not connect a tree to itself). With zero flux
-  /// through the sides, or periodic sides, the solution is exactly the 1D
-  /// profile; walls at neither end.
+  /// A strip along s: one column of cells, two if periodic (p4est does not
+  /// connect a tree to itself), as wide as the cells of the finest global
+  /// refinement are tall (cells_s coarse rows). With zero flux through the
+  /// sides, or periodic sides, the solution is exactly the 1D profile; walls
+  /// at neither end.
   FlowDomain
   strip_domain(const Discretization &discretization,
                double                s_min,

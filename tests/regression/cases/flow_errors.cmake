@@ -24,7 +24,7 @@ cohflow_regression(flow_fit_without_cohesion VERB flow FROM_SOURCE_DIR
 # any work (it ran until std::bad_alloc).
 cohflow_regression(flow_huge_mesh VERB flow
   PRM ${CMAKE_CURRENT_SOURCE_DIR}/prm/flow_huge_mesh.prm
-  EXPECT_ERROR "flow_huge_mesh.prm:5: parameter 'Discretization/Global refinements': the mesh would have about [0-9.e+]+ cells and [0-9.e+]+ DoFs \\(Q2\\), about [0-9.e+]+ GB of memory, more than the [0-9.e+]+ GB of the machines")
+  EXPECT_ERROR "flow_huge_mesh.prm:9: parameter 'Discretization/Global refinements': the mesh would have about [0-9.e+]+ cells and [0-9.e+]+ DoFs \\(Q2\\), about [0-9.e+]+ GB of memory, more than the [0-9.e+]+ GB of the machines")
 # A law without an adhesion index (mu(I)) with a nonzero adhesion force
 # would ignore fc: refused, naming the Model line and the Adhesion force.
 cohflow_regression(flow_mu_i_with_adhesion VERB flow

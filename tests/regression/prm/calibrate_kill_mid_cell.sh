@@ -51,6 +51,6 @@ grep -q "1 half-run cell continues from its checkpoint" <<<"$log" ||
   fail "the resumed campaign did not continue the half-run cell:"$'\n'"$log"
 compgen -G "$out/cells/*.checkpoint" >/dev/null &&
   fail "checkpoints left behind by a finished campaign"
-"$numdiff" -q -a 1e-9 -r 1e-7 "$expected" "$out/table.csv" ||
+"$numdiff" -q -a 1e-9 -r 1e-7 -s ', \t\n' "$expected" "$out/table.csv" ||
   fail "the table resumed from a half-run cell differs from the uninterrupted one"
 echo "calibrate_kill_mid_cell: resumed mid-cell, same table"

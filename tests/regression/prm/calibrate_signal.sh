@@ -56,7 +56,7 @@ resume=$(printed_resume_command "$err")
 log=$("$cohflow" $resume --jobs 2 2>&1) || fail "the printed resume command failed: $log"
 grep -q "half-run cells\? continues\? from" <<<"$log" ||
   fail "the resumed campaign did not continue the stopped cells: $log"
-"$numdiff" -q -a 1e-9 -r 1e-7 "$expected" "$out/table.csv" ||
+"$numdiff" -q -a 1e-9 -r 1e-7 -s ', \t\n' "$expected" "$out/table.csv" ||
   fail "the table resumed after SIGTERM differs from the uninterrupted one"
 
 expect_nothing_to_resume calibrate "$out"

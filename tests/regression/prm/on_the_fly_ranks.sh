@@ -21,6 +21,6 @@ done
 cmp -s "$out/serial/table.csv" "$out/ranks/table.csv" ||
   fail "the tables differ: $(diff "$out/serial/table.csv" "$out/ranks/table.csv" | head -5)"
 [ "$(grep -c -v 'not run' "$out/serial/table.csv")" -ge 3 ] || fail "fewer than 2 cells were run"
-"$numdiff" -q -a 1e-10 -r 1e-8 "$out/serial/run/profile.csv" "$out/ranks/run/profile.csv" ||
+"$numdiff" -q -a 1e-10 -r 1e-8 -s ', \t\n' "$out/serial/run/profile.csv" "$out/ranks/run/profile.csv" ||
   fail "the profiles differ"
 echo "on_the_fly_ranks: same table and profile on 1 and 2 ranks"

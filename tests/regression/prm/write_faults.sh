@@ -62,7 +62,7 @@ for ranks in 1 2; do
   log=$("$cohflow" calibrate "$calibrate_prm" --output "$dir" --resume --quiet 2>&1) ||
     fail "the resume failed: $log"
   if [ -n "$expected" ]; then
-    "$numdiff" -q -a 1e-9 -r 1e-7 "$expected" "$dir/table.csv" ||
+    "$numdiff" -q -a 1e-9 -r 1e-7 -s ', \t\n' "$expected" "$dir/table.csv" ||
       fail "the resumed table differs from the uninterrupted one"
   fi
 done
