@@ -234,6 +234,11 @@ namespace cohflow::continuum
     unsigned int       newton = 0;
     stagnated                 = false;
     at_roundoff_floor         = false;
+    full_step_only            = false;
+    const bool final_stage    = tolerance <= settings.tolerance;
+    update_still_falling      = true;
+    last_floor_update         = std::numeric_limits<double>::infinity();
+    floor_steps               = 0;
     floor                     = {}; // of this mesh and stage only
     std::vector<double> trail{r};   // |R|/|F| after each step of the stage
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
@@ -248,12 +253,28 @@ namespace cohflow::continuum
             matrix_safeguarded = counts.safeguarded;
           }
         step.safeguarded = matrix_safeguarded;
-        if (reached_roundoff_floor(r))
+        // At the floor ||R|| cannot tell the iterate from the discrete
+        // solution; the Newton update can. Full Newton steps go on while
+        // their update ||du||/||u|| falls at least twofold and is above
+        // 1e-12 (no digit the summary reports; at most 10 steps): once it
+        // stalls it is rounding too; on the final stage only (the
+        // coarse meshes and the epsilon ladder hand on their state at a
+        // looser tolerance anyway). Measured: the periodic strip
+        // at 1.3e6 DoFs (floor 1.1e-2) stopped at once on the coarse
+        // mesh's 1e-3 solution, relative L2 4.75e-6 against the converged
+        // 8.93e-6; an epsilon stage at floor 2.4e-3 stopped on the
+        // previous stage's plug creep.
+        const bool at_floor = reached_roundoff_floor(r);
+        if (at_floor && !(mode == Linearization::newton && final_stage &&
+                          floor_steps < 10 && update_still_falling))
           break;
+        full_step_only = at_floor;
         const double forcing =
-          forcing_terms.next(mode == Linearization::newton && newton > 0,
-                             r,
-                             r_previous);
+          at_floor ?
+            settings.linear_tolerance :
+            forcing_terms.next(mode == Linearization::newton && newton > 0,
+                               r,
+                               r_previous);
         // After a damped step the tangent has changed where points crossed
         // between plug and sheared branch: a reused hierarchy then missed
         // its budget every time (measured on the default scene: the same
@@ -288,6 +309,19 @@ namespace cohflow::continuum
                                          "")
                   << std::endl;
         trail.push_back(r);
+        if (full_step_only)
+          {
+            const double u_norm = solution.l2_norm();
+            const double update =
+              u_norm > 0 ? system.update.l2_norm() / u_norm : 0;
+            update_still_falling =
+              update > 1e-12 && !(update > 0.5 * last_floor_update);
+            last_floor_update = update;
+            ++floor_steps;
+            log.pcout << "    at the floor: update |du|/|u| = " << update
+                      << std::endl;
+            continue;
+          }
         if (r > tolerance && no_progress(trail) &&
             stalled_within_roundoff_bound(
               r, "it fell by less than a factor 2 in 10 steps"))
@@ -472,6 +506,9 @@ namespace cohflow::continuum
           }
         if (finite && (k == 0 || !energy) && r_trial <= (1 - 1e-4 * lambda) * r)
           return accept(k == 0);
+        // At the round-off floor ||R|| is rounding: no test on it.
+        if (finite && k == 0 && full_step_only)
+          return accept(true);
         if (!energy)
           {
             if (k < 9)

@@ -219,8 +219,15 @@ namespace cohflow::continuum
     /// (reuse_preconditioner), dropped with the mesh; rate: CG iterations
     /// per decade on a fresh hierarchy.
     std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
-    double                                                     amg_rate = 0;
-    bool amg_stale                                                      = false;
+    /// This step starts at the round-off floor: its full step is taken
+    /// whatever ||R|| does; the stage goes on while the steps' updates
+    /// ||du||/||u|| fall (nonlinear_solve()).
+    bool         full_step_only       = false;
+    bool         update_still_falling = true;
+    double       last_floor_update    = 0;
+    unsigned int floor_steps          = 0;
+    double       amg_rate             = 0;
+    bool         amg_stale            = false;
     /// The linearization the hierarchy was built for, and the matrix's.
     Linearization amg_mode = Linearization::picard, matrix_mode = amg_mode;
     /// The matrix and rhs hold matrix_mode at the accepted solution

@@ -208,6 +208,42 @@ TEST(FlowVerification, AStripIsRefinedAlongItsProfileOnly)
     }
 }
 
+TEST(FlowVerification, AtTheRoundOffFloorNewtonGoesOnWhileItsUpdateFalls)
+{
+  // The round-off floor of ||R||/||F|| grows 4x per refinement and 10x per
+  // decade of 1/epsilon: here (r9, epsilon = 1e-6) it is 9.8e-3, above the
+  // 1e-3 to which grid sequencing solves the coarse meshes and above what
+  // the previous epsilon stage leaves. The residual cannot tell those
+  // states from the discrete solution; the Newton updates can. Either path
+  // must end at the discrete solution, whose error against the
+  // unregularized reference is the regularization's own, 9.22e-9, give or
+  // take the mesh's (~2e-9 at r9: 1.07e-8 at r8, 9.38e-9 at r9) and the
+  // rounding of the solution itself (~3e-9: 1.27e-8 and 1.23e-8 at r10 and
+  // r11, where it dominates): 0.4 x 9.22e-9 = 3.7e-9. Stopping at the floor
+  // at once gave 6.7e-8 (sequenced) and 1.05e-7 (one mesh).
+  auto c                                      = cohesive_plane_case(1.0);
+  c.problem.discretization.global_refinements = 9;
+  c.problem.solver.regularization             = 1e-6;
+  const auto sequenced                        = c.run();
+  c.problem.solver.coarse_mesh_levels         = 0;
+  const auto one_mesh                         = c.run();
+  ASSERT_TRUE(sequenced.converged && one_mesh.converged) << sequenced.diagnosis;
+  ASSERT_TRUE(sequenced.regularization_error);
+  const double regularization = *sequenced.regularization_error;
+  std::cout << "round-off floor " << sequenced.roundoff_floor << ", L2 "
+            << sequenced.reference_l2_error.value() << " (sequenced), "
+            << one_mesh.reference_l2_error.value()
+            << " (one mesh), regularization error " << regularization
+            << std::endl;
+  // The premise: the floor is above the coarse meshes' tolerance.
+  EXPECT_GT(sequenced.roundoff_floor, 1e-3);
+  EXPECT_GE(sequenced.newton_iterations_last_stage, 1u);
+  for (const auto &s : {sequenced, one_mesh})
+    EXPECT_NEAR(s.reference_l2_error.value(),
+                regularization,
+                0.4 * regularization);
+}
+
 TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
 {
   // The round-off floor of |R|/|F| (the residual of the exact discrete
