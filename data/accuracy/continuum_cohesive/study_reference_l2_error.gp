@@ -6,7 +6,6 @@ set xlabel 'CPU s'
 set ylabel 'error against the closed form'
 set grid
 set key bottom left
-set logscale x
 set logscale y
 set format y '%.0e'
 set offsets graph 0.05, graph 0.2, graph 0.05, graph 0.05
