@@ -8,6 +8,7 @@
 #include <coupling/run_cost.h>
 #include <coupling/timing.h>
 
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -64,6 +65,29 @@ namespace cohflow::apps
                 "solution_*",
                 "on_the_fly.json",
                 "cells/"};
+      }
+
+      /// Where resuming matters, on the fly: the table keeps every
+      /// finished cell and OUTPUT/cells/ the checkpoints of the running
+      /// ones. Any other flow is solved again (seconds).
+      bool
+      can_resume() const override
+      {
+        return true;
+      }
+
+      /// The results are written and no cell has a checkpoint left.
+      bool
+      has_finished(const coupling::OutputDirectory &output) const override
+      {
+        if (!std::filesystem::exists(output.file("summary.json")))
+          return false;
+        const auto cells = output.file("cells");
+        if (std::filesystem::is_directory(cells))
+          for (const auto &entry : std::filesystem::directory_iterator(cells))
+            if (entry.path().extension() == ".checkpoint")
+              return false;
+        return true;
       }
 
       std::string

@@ -137,6 +137,46 @@ TEST(OnTheFly, ClosedFormMicroModelGivesItsLawsProfileWithFewCells)
   EXPECT_EQ(json.find("\"cells_run\": 1"), std::string::npos) << json;
 }
 
+// --resume: a finished flow is left alone ("nothing to resume", exit 0,
+// nothing rewritten); one that stopped before its results (here: their
+// summary removed, as a signal before the end leaves it) runs again and
+// asks the table, which has every cell it finished, for nothing new.
+TEST(OnTheFly, ResumeLeavesAFinishedRunAloneAndRecomputesNoCell)
+{
+  const auto dir   = cohflow::testing::scratch_directory("otf_resume");
+  const auto table = dir / "table.h5";
+  const auto out   = dir / "run";
+  fs::remove(table);
+  fs::remove_all(out);
+  std::string errors;
+  const auto  loop =
+    write_plane("resume",
+                "  set Model = on the fly\n  set Table file = " +
+                  table.string() + "\n",
+                closed_form_loop);
+  const std::string command =
+    "flow " + loop.string() + " --output " + out.string();
+  ASSERT_EQ(run_cohflow(command + " --quiet", errors), 0) << errors;
+  const std::size_t cells = cohflow::coupling::read_table(table).runs().size();
+  ASSERT_GE(cells, 2u);
+  const auto written = fs::last_write_time(out / "summary.json");
+
+  // (The driver's "nothing to resume ... is finished" goes to stdout:
+  // DriverTest.ResumeOfAFinishedRunRewritesNothing.)
+  const auto json_written = fs::last_write_time(out / "on_the_fly.json");
+  ASSERT_EQ(run_cohflow(command + " --resume", errors), 0) << errors;
+  EXPECT_EQ(fs::last_write_time(out / "summary.json"), written);
+  EXPECT_EQ(fs::last_write_time(out / "on_the_fly.json"), json_written);
+
+  fs::remove(out / "summary.json");
+  ASSERT_EQ(run_cohflow(command + " --resume --quiet", errors), 0) << errors;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_EQ(cohflow::coupling::read_table(table).runs().size(), cells);
+  const std::string json = read_file(out / "on_the_fly.json");
+  EXPECT_NE(json.find("\"cells_run\": 0"), std::string::npos) << json;
+  EXPECT_EQ(json.find("\"cells_run\": 1"), std::string::npos) << json;
+}
+
 // Cells with 5 % noise cannot give 1 %: refused once the noise is known,
 // naming it.
 TEST(OnTheFly, ToleranceBelowTheNoiseIsRefused)
