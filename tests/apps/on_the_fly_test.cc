@@ -50,6 +50,16 @@ namespace
     "    set Inertial numbers = 0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, "
     "0.2, 0.5\n    set Adhesion indices = 0\n  end\nend\n";
 
+  /// The plane on the fly from @p table, cells by the closed-form stand-in.
+  fs::path
+  closed_form_plane(const std::string &name, const fs::path &table)
+  {
+    return write_plane(name,
+                       "  set Model = on the fly\n  set Table file = " +
+                         table.string() + "\n",
+                       closed_form_loop);
+  }
+
   std::vector<double>
   profile_u(const fs::path &csv)
   {
@@ -87,11 +97,7 @@ TEST(OnTheFly, ClosedFormMicroModelGivesItsLawsProfileWithFewCells)
   const auto table = dir / "table.h5";
   fs::remove(table);
   std::string errors;
-  const auto  loop =
-    write_plane("loop",
-                "  set Model = on the fly\n  set Table file = " +
-                  table.string() + "\n",
-                closed_form_loop);
+  const auto  loop = closed_form_plane("loop", table);
   ASSERT_EQ(run_cohflow("flow " + loop.string() + " --output " +
                           (dir / "loop").string() + " --quiet --force",
                         errors),
@@ -148,12 +154,8 @@ TEST(OnTheFly, ResumeLeavesAFinishedRunAloneAndRecomputesNoCell)
   const auto out   = dir / "run";
   fs::remove(table);
   fs::remove_all(out);
-  std::string errors;
-  const auto  loop =
-    write_plane("resume",
-                "  set Model = on the fly\n  set Table file = " +
-                  table.string() + "\n",
-                closed_form_loop);
+  std::string       errors;
+  const auto        loop = closed_form_plane("resume", table);
   const std::string command =
     "flow " + loop.string() + " --output " + out.string();
   ASSERT_EQ(run_cohflow(command + " --quiet", errors), 0) << errors;
