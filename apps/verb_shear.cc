@@ -5,6 +5,7 @@
 // snapshots and a force-network picture. Checkpoints at intervals;
 // --resume continues from the last one with identical results.
 
+#include <coupling/band_history.h>
 #include <coupling/output_directory.h>
 #include <coupling/picture.h>
 #include <coupling/profile_plot.h>
@@ -352,7 +353,18 @@ namespace cohflow::apps
                                        "steady velocity profile, " +
                                          title.str(),
                                        options.gnuplot);
-        return picture_problem.empty() ? profile_problem : picture_problem;
+        // Windows of 10 records: a band's birth, drift or end over the run.
+        const std::string band_problem = coupling::write_band_history_plot(
+          output.file("band_history.png"),
+          coupling::band_history(run.series(),
+                                 10 * parameters.cell.record_interval),
+          "where it shears, " + title.str(),
+          options.gnuplot);
+        for (const auto *problem :
+             {&picture_problem, &profile_problem, &band_problem})
+          if (!problem->empty())
+            return *problem;
+        return "";
       }
 
       std::string
@@ -455,7 +467,8 @@ namespace cohflow::apps
                 "particles_*.vtu",
                 "contacts_*.vtp",
                 "force_network.*",
-                "velocity_profile.*"};
+                "velocity_profile.*",
+                "band_history.*"};
       }
 
       std::string
