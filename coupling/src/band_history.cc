@@ -1,6 +1,5 @@
 #include <coupling/band_history.h>
 #include <coupling/gnuplot.h>
-#include <coupling/output_directory.h>
 
 #include <algorithm>
 #include <cmath>
@@ -144,9 +143,6 @@ namespace cohflow::coupling
                           const std::string           &title,
                           const std::string           &gnuplot)
   {
-    auto data = png, gp = png;
-    data.replace_extension(".dat");
-    gp.replace_extension(".gp");
     std::ostringstream out;
     out << std::setprecision(6)
         << "# block 0: strain  height/gap  local rate/mean (nan: no solid)\n";
@@ -162,25 +158,18 @@ namespace cohflow::coupling
     for (const auto &w : history.windows)
       out << w.strain << ' ' << w.localization << ' ' << w.peak_height << ' '
           << w.sheared_fraction << '\n';
-    try
-      {
-        write_text_atomically(data, out.str());
-        const double xmax =
-          history.windows.empty() ?
-            1 :
-            history.windows.back().strain +
-              (history.windows.size() > 1 ?
-                 0.5 * (history.windows.back().strain -
-                        history.windows[history.windows.size() - 2].strain) :
-                 0.5);
-        write_text_atomically(gp,
-                              script(title, data.filename().string(), xmax));
-        render_png(png, gp, gnuplot);
-      }
-    catch (const std::exception &e)
-      {
-        return e.what();
-      }
-    return "";
+    // The last window's far edge (windows are equally wide in records).
+    const auto  &windows = history.windows;
+    const double xmax =
+      windows.empty() ?
+        1 :
+      windows.size() == 1 ?
+        windows.back().strain + 0.5 :
+        1.5 * windows.back().strain - 0.5 * windows[windows.size() - 2].strain;
+    return write_gnuplot_figure(
+      png,
+      out.str(),
+      [&](const std::string &data) { return script(title, data, xmax); },
+      gnuplot);
   }
 } // namespace cohflow::coupling

@@ -1,6 +1,5 @@
 #include <coupling/curve_plot.h>
 #include <coupling/gnuplot.h>
-#include <coupling/output_directory.h>
 
 #include <algorithm>
 #include <cmath>
@@ -115,19 +114,10 @@ namespace cohflow::coupling
                    const CurvePlot             &plot,
                    const std::string           &gnuplot)
   {
-    auto data = png, gp = png;
-    data.replace_extension(".dat");
-    gp.replace_extension(".gp");
-    try
-      {
-        write_text_atomically(data, data_blocks(plot));
-        write_text_atomically(gp, script(plot, data.filename().string()));
-        render_png(png, gp, gnuplot);
-      }
-    catch (const std::exception &e)
-      {
-        return e.what();
-      }
-    return "";
+    return write_gnuplot_figure(
+      png,
+      data_blocks(plot),
+      [&](const std::string &data) { return script(plot, data); },
+      gnuplot);
   }
 } // namespace cohflow::coupling

@@ -120,4 +120,27 @@ namespace cohflow::coupling
       }
     remove_empty_log();
   }
+
+  std::string
+  write_gnuplot_figure(
+    const std::filesystem::path                                    &png,
+    const std::string                                              &data,
+    const std::function<std::string(const std::string &data_file)> &script,
+    const std::string                                              &gnuplot)
+  {
+    auto data_file = png, gp = png;
+    data_file.replace_extension(".dat");
+    gp.replace_extension(".gp");
+    try
+      {
+        write_text_atomically(data_file, data);
+        write_text_atomically(gp, script(data_file.filename().string()));
+        render_png(png, gp, gnuplot);
+      }
+    catch (const std::exception &e)
+      {
+        return e.what();
+      }
+    return "";
+  }
 } // namespace cohflow::coupling

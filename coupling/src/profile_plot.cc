@@ -1,5 +1,4 @@
 #include <coupling/gnuplot.h>
-#include <coupling/output_directory.h>
 #include <coupling/profile_plot.h>
 
 #include <iomanip>
@@ -64,20 +63,10 @@ namespace cohflow::coupling
                      const std::string           &title,
                      const std::string           &gnuplot)
   {
-    auto data = png, gp = png;
-    data.replace_extension(".dat");
-    gp.replace_extension(".gp");
-    try
-      {
-        write_text_atomically(data, profile_plot_data(summary));
-        write_text_atomically(gp,
-                              script(summary, title, data.filename().string()));
-        render_png(png, gp, gnuplot);
-      }
-    catch (const std::exception &e)
-      {
-        return e.what();
-      }
-    return "";
+    return write_gnuplot_figure(
+      png,
+      profile_plot_data(summary),
+      [&](const std::string &data) { return script(summary, title, data); },
+      gnuplot);
   }
 } // namespace cohflow::coupling

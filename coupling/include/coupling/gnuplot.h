@@ -8,6 +8,7 @@
 // user can re-render it by hand.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace cohflow::coupling
@@ -21,4 +22,15 @@ namespace cohflow::coupling
   render_png(const std::filesystem::path &png,
              const std::filesystem::path &script,
              const std::string           &gnuplot = "gnuplot");
+
+  /// A figure beside its sources: @p data as <png stem>.dat, the script
+  /// that @p script makes for that data file's name as <png stem>.gp (both
+  /// written atomically), then render_png(). Returns an empty string, or
+  /// why a file or the PNG could not be made.
+  std::string
+  write_gnuplot_figure(
+    const std::filesystem::path                                    &png,
+    const std::string                                              &data,
+    const std::function<std::string(const std::string &data_file)> &script,
+    const std::string                                              &gnuplot);
 } // namespace cohflow::coupling
