@@ -397,6 +397,7 @@ namespace cohflow::continuum
     system.direct =
       solver == LinearSolver::direct ||
       (solver == LinearSolver::automatic && domain.refine_rows_only);
+    summary.linear_solver = system.direct ? "direct" : "AMG CG";
     nonlinear->reinit(locally_owned, locally_relevant, comm);
 
     // ||F||: the residual at u = 0 is minus the load vector.

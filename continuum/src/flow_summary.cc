@@ -106,6 +106,7 @@ namespace cohflow::continuum
       {"nonlinear_solve_time", json_number(nonlinear_solve_time)},
       {"linear_solve_time", json_number(linear_solve_time)},
       {"continuation_stages", count(continuation_stages)},
+      {"linear_solver", quoted(linear_solver)},
       {"amg_setups", count(amg_setups)},
       {"truncated_linear_solves", count(truncated_linear_solves)},
       {"energy_steps", count(energy_steps)},
@@ -191,11 +192,15 @@ namespace cohflow::continuum
     if (one_linear_solve_time > 0)
       out << "  final mesh: nonlinear solve " << final_nonlinear_solve_time
           << " s = " << final_nonlinear_solve_time / one_linear_solve_time
-          << " x one linear solve (assembly + AMG + CG, "
+          << " x one linear solve (assembly + "
+          << (linear_solver == "direct" ? "factorization" : "AMG + CG") << ", "
           << one_linear_solve_time << " s; CPU time ratio "
           << final_nonlinear_solve_cpu_time / one_linear_solve_cpu_time << "); "
-          << continuation_stages << " epsilon stage(s), " << amg_setups
-          << " AMG setup(s)\n";
+          << continuation_stages << " epsilon stage(s), "
+          << (linear_solver == "direct" ?
+                "direct linear solves" :
+                std::to_string(amg_setups) + " AMG setup(s)")
+          << "\n";
     if (!diagnosis.empty())
       out << "  note: " << diagnosis << "\n";
     if (coverage.tracked)

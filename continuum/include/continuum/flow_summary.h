@@ -126,7 +126,9 @@ namespace cohflow::continuum
     unsigned int ic_clamped_points = 0;
 
     unsigned int continuation_stages = 0; ///< epsilon stages, all meshes
-    unsigned int amg_setups          = 0;
+    /// "direct" (a factorization per solve) or "AMG CG".
+    std::string  linear_solver = "AMG CG";
+    unsigned int amg_setups    = 0;
     /// Inexact-Newton CG solves stopped at their budget (residual halved).
     unsigned int truncated_linear_solves = 0;
     /// Damped steps (lambda < 1) whose length the potential's slope chose,
