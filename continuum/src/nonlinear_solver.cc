@@ -234,11 +234,8 @@ namespace cohflow::continuum
     unsigned int       newton = 0;
     stagnated                 = false;
     at_roundoff_floor         = false;
-    full_step_only            = false;
+    floor_steps               = {};
     const bool final_stage    = tolerance <= settings.tolerance;
-    update_still_falling      = true;
-    last_floor_update         = std::numeric_limits<double>::infinity();
-    floor_steps               = 0;
     floor                     = {}; // of this mesh and stage only
     std::vector<double> trail{r};   // |R|/|F| after each step of the stage
     for (unsigned int k = 0; k < max_steps && r > tolerance; ++k)
@@ -255,20 +252,18 @@ namespace cohflow::continuum
         step.safeguarded = matrix_safeguarded;
         // At the floor ||R|| cannot tell the iterate from the discrete
         // solution; the Newton update can. Full Newton steps go on while
-        // their update ||du||/||u|| falls at least twofold and is above
-        // 1e-12 (no digit the summary reports; at most 10 steps): once it
-        // stalls it is rounding too; on the final stage only (the
-        // coarse meshes and the epsilon ladder hand on their state at a
-        // looser tolerance anyway). Measured: the periodic strip
-        // at 1.3e6 DoFs (floor 1.1e-2) stopped at once on the coarse
-        // mesh's 1e-3 solution, relative L2 4.75e-6 against the converged
-        // 8.93e-6; an epsilon stage at floor 2.4e-3 stopped on the
-        // previous stage's plug creep.
+        // their update ||du||/||u|| falls (FloorSteps): once it stalls it
+        // is rounding too. On the final stage only: the coarse meshes and
+        // the epsilon ladder hand on their state at a looser tolerance
+        // anyway. Measured: the periodic strip at 1.3e6 DoFs (floor
+        // 1.1e-2) stopped at once on the coarse mesh's 1e-3 solution,
+        // relative L2 4.75e-6 against the converged 8.93e-6; an epsilon
+        // stage at floor 2.4e-3 stopped on the previous stage's plug creep.
         const bool at_floor = reached_roundoff_floor(r);
         if (at_floor && !(mode == Linearization::newton && final_stage &&
-                          floor_steps < 10 && update_still_falling))
+                          floor_steps.go_on()))
           break;
-        full_step_only = at_floor;
+        floor_steps.this_step = at_floor;
         const double forcing =
           at_floor ?
             settings.linear_tolerance :
@@ -309,15 +304,12 @@ namespace cohflow::continuum
                                          "")
                   << std::endl;
         trail.push_back(r);
-        if (full_step_only)
+        if (floor_steps.this_step)
           {
             const double u_norm = solution.l2_norm();
             const double update =
               u_norm > 0 ? system.update.l2_norm() / u_norm : 0;
-            update_still_falling =
-              update > 1e-12 && !(update > 0.5 * last_floor_update);
-            last_floor_update = update;
-            ++floor_steps;
+            floor_steps.record(update);
             log.pcout << "    at the floor: update |du|/|u| = " << update
                       << std::endl;
             continue;
@@ -507,7 +499,7 @@ namespace cohflow::continuum
         if (finite && (k == 0 || !energy) && r_trial <= (1 - 1e-4 * lambda) * r)
           return accept(k == 0);
         // At the round-off floor ||R|| is rounding: no test on it.
-        if (finite && k == 0 && full_step_only)
+        if (finite && k == 0 && floor_steps.this_step)
           return accept(true);
         if (!energy)
           {

@@ -20,6 +20,7 @@
 #include <continuum/flow_problem.h>
 #include <continuum/flow_summary.h>
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -219,15 +220,33 @@ namespace cohflow::continuum
     /// (reuse_preconditioner), dropped with the mesh; rate: CG iterations
     /// per decade on a fresh hierarchy.
     std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> amg;
-    /// This step starts at the round-off floor: its full step is taken
-    /// whatever ||R|| does; the stage goes on while the steps' updates
-    /// ||du||/||u|| fall (nonlinear_solve()).
-    bool         full_step_only       = false;
-    bool         update_still_falling = true;
-    double       last_floor_update    = 0;
-    unsigned int floor_steps          = 0;
-    double       amg_rate             = 0;
-    bool         amg_stale            = false;
+    /// Full Newton steps at the round-off floor (nonlinear_solve()): taken
+    /// whatever ||R|| does (line_search()), while their updates fall.
+    struct FloorSteps
+    {
+      bool         this_step   = false; ///< the current step is one
+      unsigned int taken       = 0;
+      double       last_update = std::numeric_limits<double>::infinity();
+      bool         falling     = true;
+
+      /// Another one: at most 10, while ||du||/||u|| halves and exceeds
+      /// 1e-12 (no digit the summary reports).
+      bool
+      go_on() const
+      {
+        return taken < 10 && falling;
+      }
+
+      void
+      record(double update)
+      {
+        falling     = update > 1e-12 && !(update > 0.5 * last_update);
+        last_update = update;
+        ++taken;
+      }
+    } floor_steps;
+    double amg_rate  = 0;
+    bool   amg_stale = false;
     /// The linearization the hierarchy was built for, and the matrix's.
     Linearization amg_mode = Linearization::picard, matrix_mode = amg_mode;
     /// The matrix and rhs hold matrix_mode at the accepted solution
