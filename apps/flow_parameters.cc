@@ -10,7 +10,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "calibrate_parameters.h"
 #include "parameter_file.h"
@@ -267,6 +271,60 @@ namespace cohflow::apps
                            "refine + coarsen fractions must not exceed 1");
   }
 
+  namespace
+  {
+    /// The (s, u) columns of a flow's profile.csv, s ascending; every
+    /// problem is a ParameterError naming the file and its line.
+    std::vector<std::pair<double, double>>
+    read_initial_profile(const std::string &file)
+    {
+      const auto refuse = [&](const std::string &what) {
+        return ParameterError({"Nonlinear solver"},
+                              "Initial guess",
+                              "'" + file + "': " + what);
+      };
+      std::ifstream in(file);
+      if (!in)
+        throw refuse("cannot be read");
+      std::string header;
+      std::getline(in, header);
+      std::vector<std::string> columns;
+      for (std::stringstream h(header); std::getline(h, header, ',');)
+        columns.push_back(header);
+      const auto u = std::find(columns.begin(), columns.end(), "u");
+      if (columns.empty() || (columns[0] != "z" && columns[0] != "x") ||
+          u == columns.end())
+        throw refuse("line 1: not a profile.csv of cohflow flow (its "
+                     "columns start with z or x and include u)");
+      const std::size_t                      u_column = u - columns.begin();
+      std::vector<std::pair<double, double>> profile;
+      std::string                            line;
+      for (unsigned int number = 2; std::getline(in, line); ++number)
+        {
+          std::vector<double> values;
+          std::stringstream   row(line);
+          for (std::string cell; std::getline(row, cell, ',');)
+            {
+              char  *end   = nullptr;
+              double value = std::strtod(cell.c_str(), &end);
+              if (cell.empty() || *end != '\0' || !std::isfinite(value))
+                throw refuse("line " + std::to_string(number) + ": '" + cell +
+                             "' is not a finite number");
+              values.push_back(value);
+            }
+          if (values.size() <= u_column)
+            throw refuse("line " + std::to_string(number) + ": no u value");
+          if (!profile.empty() && !(values[0] > profile.back().first))
+            throw refuse("line " + std::to_string(number) + ": " + columns[0] +
+                         " does not increase");
+          profile.emplace_back(values[0], values[u_column]);
+        }
+      if (profile.size() < 2)
+        throw refuse("fewer than two profile points");
+      return profile;
+    }
+  } // namespace
+
   void
   NonlinearSolverParameters::declare_parameters(ParameterHandler &prm)
   {
@@ -324,6 +382,15 @@ namespace cohflow::apps
       "sparse direct factorization (Trilinos Amesos KLU). automatic: direct "
       "on the plane's and the chute's strips (a banded matrix, O(N) per "
       "solve), AMG CG on the channel's cross-section.");
+    prm.declare_entry(
+      "Initial guess",
+      "",
+      Patterns::Anything(),
+      "Empty: the solve starts from u = 0. Else the profile.csv of an "
+      "earlier plane or chute run (its first column, z or x, and its u "
+      "column), which must span this scene's profile: the solve starts from "
+      "it, interpolated linearly, on the final mesh (the coarser meshes "
+      "that would make a start otherwise are skipped).");
     prm.declare_entry("Tangent safety",
                       str(d.tangent_safety),
                       Patterns::Double(1e-12, 1),
@@ -346,7 +413,9 @@ namespace cohflow::apps
     solver.tolerance             = prm.get_double("Tolerance");
     solver.linear_tolerance      = prm.get_double("Linear tolerance");
     solver.tangent_safety        = prm.get_double("Tangent safety");
-    const std::string linear     = prm.get("Linear solver");
+    if (const std::string guess = prm.get("Initial guess"); !guess.empty())
+      solver.initial_profile = read_initial_profile(guess);
+    const std::string linear = prm.get("Linear solver");
     solver.linear_solver =
       linear == "direct" ? continuum::LinearSolver::direct :
       linear == "AMG CG" ? continuum::LinearSolver::amg_cg :
@@ -376,6 +445,7 @@ namespace cohflow::apps
     on_the_fly.parse_parameters(prm);
 
     refuse_ignored_adhesion();
+    refuse_initial_guess_off_the_profile();
     law = build_law();
     refuse_what_cannot_flow();
     refuse_meshes_beyond_memory();
@@ -458,6 +528,33 @@ namespace cohflow::apps
         (model == "constant cohesion" ?
            " (this law's cohesion is Rheology/Cohesion)" :
            ""));
+  }
+
+  // A guess is a 1D profile: a strip's, spanning this scene's (a profile of
+  // another depth or width would start the solve from a foreign flow).
+  void
+  FlowParameters::refuse_initial_guess_off_the_profile() const
+  {
+    const auto &profile = nonlinear.solver.initial_profile;
+    if (profile.empty())
+      return;
+    const auto domain = continuum::create_scene(scene.geometry, grains.grains)
+                          ->domain(discretization.discretization);
+    if (!domain.refine_rows_only)
+      throw ParameterError({"Nonlinear solver"},
+                           "Initial guess",
+                           "a guess is a plane's or a chute's profile: the " +
+                             scene.geometry.scene +
+                             "'s profile.csv holds its centre line only");
+    const double span = domain.s_max - domain.s_min;
+    if (std::abs(profile.front().first - domain.s_min) > 1e-6 * span ||
+        std::abs(profile.back().first - domain.s_max) > 1e-6 * span)
+      throw ParameterError({"Nonlinear solver"},
+                           "Initial guess",
+                           "the profile spans [" + str(profile.front().first) +
+                             ", " + str(profile.back().first) +
+                             "], this scene's profile [" + str(domain.s_min) +
+                             ", " + str(domain.s_max) + "] m");
   }
 
   // The law's values are checked first: the scene's check needs the law.

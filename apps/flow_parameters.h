@@ -111,5 +111,8 @@ namespace cohflow::apps
     /// with a nonzero Grains/Adhesion force.
     void
     refuse_ignored_adhesion() const;
+    /// Refuses a Nonlinear solver/Initial guess off this scene's profile.
+    void
+    refuse_initial_guess_off_the_profile() const;
   };
 } // namespace cohflow::apps

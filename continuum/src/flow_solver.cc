@@ -140,9 +140,15 @@ namespace cohflow::continuum
     refine_mesh(bool everywhere = false);
     void
     double_strip_rows();
+    /// u on the first mesh from NonlinearSolverSettings::initial_profile.
+    void
+    start_from_initial_profile();
     unsigned int
     n_coarse_levels() const
     {
+      // An initial profile is the start the coarse meshes would make.
+      if (!problem.solver.initial_profile.empty())
+        return 0;
       return std::min(problem.solver.coarse_mesh_levels,
                       problem.discretization.global_refinements);
     }
@@ -338,6 +344,36 @@ namespace cohflow::continuum
       }
     if (!domain.refine_rows_only)
       mesh.refine_global(mesh_level);
+  }
+
+  void
+  FlowSolver::Implementation::start_from_initial_profile()
+  {
+    const auto &profile = problem.solver.initial_profile;
+    if (profile.empty())
+      return;
+    const auto u = [&profile](const double s) {
+      const auto above =
+        std::lower_bound(profile.begin(),
+                         profile.end(),
+                         s,
+                         [](const auto &p, double v) { return p.first < v; });
+      if (above == profile.begin())
+        return above->second;
+      if (above == profile.end())
+        return profile.back().second;
+      const auto &[s1, u1] = *above;
+      const auto &[s0, u0] = *std::prev(above);
+      const double t       = (s - s0) / (s1 - s0);
+      return u0 + t * (u1 - u0);
+    };
+    MPIVector start(locally_owned, comm);
+    VectorTools::interpolate(dof_handler,
+                             ScalarFunctionFromFunctionObject<dim>(
+                               [&u](const Point<dim> &x) { return u(x[1]); }),
+                             start);
+    system.constraints.distribute(start);
+    solution = start;
   }
 
   // A strip's next global refinement: a new mesh with twice the rows, the
@@ -1028,11 +1064,12 @@ namespace cohflow::continuum
     const auto   solve0           = std::chrono::steady_clock::now();
     const double cpu0             = cpu_seconds();
     const double coarse_tolerance = std::max(s.tolerance, 1e-3);
-    summary.converged =
-      nonlinear->solve_with_continuation(s.picard_iterations,
-                                         n_coarse_levels() > 0 ?
-                                           coarse_tolerance :
-                                           s.tolerance);
+    // Picard steps make a start from u = 0; from an initial profile Newton
+    // starts at once (one Picard step still follows a start worse than 0).
+    const unsigned int picard =
+      s.initial_profile.empty() ? s.picard_iterations : 0;
+    summary.converged = nonlinear->solve_with_continuation(
+      picard, n_coarse_levels() > 0 ? coarse_tolerance : s.tolerance);
     for (unsigned int level = 1; level <= n_coarse_levels(); ++level)
       {
         refine_mesh(true);
@@ -1233,6 +1270,7 @@ namespace cohflow::continuum
     mesh_level = problem.discretization.global_refinements - n_coarse_levels();
     make_grid();
     setup_system();
+    start_from_initial_profile();
     pcout << summary.scene << " (" << law.name()
           << "): " << dof_handler.n_dofs() << " DoFs on " << summary.n_ranks
           << " rank(s)" << std::endl;

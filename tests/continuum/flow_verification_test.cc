@@ -244,6 +244,28 @@ TEST(FlowVerification, AtTheRoundOffFloorNewtonGoesOnWhileItsUpdateFalls)
                 0.4 * regularization);
 }
 
+TEST(FlowVerification, AConvergedProfileAsInitialGuessConvergesAtOnce)
+{
+  // Started from its own converged profile (the summary's samples,
+  // interpolated linearly between the 7 per cell), the plane skips the
+  // coarse meshes and Picard steps and is done in at most two Newton steps,
+  // at the same solution; from u = 0 it takes ~19.
+  auto       c    = cohesive_plane_case(1.0);
+  const auto cold = c.run();
+  ASSERT_TRUE(cold.converged);
+  for (const auto &p : cold.profile)
+    c.problem.solver.initial_profile.emplace_back(p.s, p.u);
+  const auto warm = c.run();
+  ASSERT_TRUE(warm.converged) << warm.diagnosis;
+  EXPECT_EQ(warm.picard_iterations, 0u);
+  EXPECT_LE(warm.newton_iterations, 2u);
+  EXPECT_GT(cold.newton_iterations, 10u);
+  EXPECT_NEAR(warm.flux, cold.flux, 1e-6 * cold.flux);
+  EXPECT_NEAR(warm.reference_l2_error.value(),
+              cold.reference_l2_error.value(),
+              1e-6);
+}
+
 TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
 {
   // The round-off floor of |R|/|F| (the residual of the exact discrete

@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace cohflow::continuum
 {
@@ -84,6 +86,10 @@ namespace cohflow::continuum
     /// one used (Eisenstat-Walker forcing terms above it).
     double       linear_tolerance = 1e-8;
     LinearSolver linear_solver    = LinearSolver::automatic;
+    /// Where the solve starts on a strip (plane, chute): u(s) at ascending
+    /// s, e.g. an earlier run's profile, interpolated linearly onto the
+    /// first mesh; empty: u = 0.
+    std::vector<std::pair<double, double>> initial_profile;
     /// Eisenstat-Walker (choice 2) forcing terms: loose CG early, tight
     /// only where Newton converges quadratically.
     bool inexact_newton = true;
