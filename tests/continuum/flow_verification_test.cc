@@ -504,3 +504,23 @@ TEST(FlowVerification, AGradedChannelMeshConvergesTheFluxAtSecondOrder)
   EXPECT_NEAR(ratio(1), 2, 0.5);
   EXPECT_NEAR(ratio(2), 4, 0.5);
 }
+
+TEST(FlowVerification, TheChannelSolvedDirectlyEqualsItsAmgSolution)
+{
+  // Linear solver = direct on a 2D cross-section (a sparse factorization,
+  // not banded): the same solution as ML AMG-CG, to the solvers'
+  // tolerances (Newton 1e-7 ||F||, CG 1e-8).
+  FlowCase c                                  = channel_case();
+  c.problem.discretization.global_refinements = 2;
+  const auto amg                              = c.run();
+  c.problem.solver.linear_solver              = continuum::LinearSolver::direct;
+  const auto direct                           = c.run();
+  ASSERT_TRUE(amg.converged && direct.converged) << direct.diagnosis;
+  EXPECT_EQ(amg.linear_solver, "AMG CG");
+  EXPECT_EQ(direct.linear_solver, "direct");
+  EXPECT_EQ(direct.linear_iterations, 0u);
+  EXPECT_NEAR(direct.flux, amg.flux, 1e-6 * amg.flux);
+  EXPECT_NEAR(direct.surface_velocity,
+              amg.surface_velocity,
+              1e-6 * amg.surface_velocity);
+}
