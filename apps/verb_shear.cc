@@ -18,6 +18,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -178,10 +179,18 @@ namespace cohflow::apps
         // Snapshots happen at record boundaries only, so that a resumed
         // run takes them at the same steps (and they are in the
         // checkpoint that may follow).
-        observer.after_record = [&] {
+        // The band history is redrawn every unit of strain, so that a long
+        // run can be watched (a failed drawing is reported at the end).
+        double next_band_history = std::floor(cell().strain()) + 1;
+        observer.after_record    = [&] {
           const double si = parameters.output.snapshot_interval;
           if (si > 0 && cell().strain() >= snapshot_times.size() * si)
             take_snapshot();
+          if (parameters.output.picture && cell().strain() >= next_band_history)
+            {
+              write_band_history();
+              next_band_history = std::floor(cell().strain()) + 1;
+            }
         };
         observer.stop_requested = [] { return stop_requested(); };
         const bool finished     = run.shear(observer);
@@ -332,6 +341,23 @@ namespace cohflow::apps
 
       /// The force network and the velocity profile; what went wrong, or
       /// empty.
+      /// Where the cell shears so far: windows of 10 records, so that a
+      /// band's birth, drift or end shows; empty, or what went wrong.
+      std::string
+      write_band_history()
+      {
+        std::ostringstream title;
+        title << "where it shears, I = " << parameters.cell.inertial_number
+              << ", eta = " << parameters.cell.adhesion_index << ", strain "
+              << std::setprecision(3) << cell().strain();
+        return coupling::write_band_history_plot(
+          output.file("band_history.png"),
+          coupling::band_history(run.series(),
+                                 10 * parameters.cell.record_interval),
+          title.str(),
+          parameters.output.picture_options.gnuplot);
+      }
+
       std::string
       write_pictures(const coupling::ShearSummary &summary)
       {
@@ -353,13 +379,7 @@ namespace cohflow::apps
                                        "steady velocity profile, " +
                                          title.str(),
                                        options.gnuplot);
-        // Windows of 10 records: a band's birth, drift or end over the run.
-        const std::string band_problem = coupling::write_band_history_plot(
-          output.file("band_history.png"),
-          coupling::band_history(run.series(),
-                                 10 * parameters.cell.record_interval),
-          "where it shears, " + title.str(),
-          options.gnuplot);
+        const std::string band_problem = write_band_history();
         for (const auto *problem :
              {&picture_problem, &profile_problem, &band_problem})
           if (!problem->empty())
