@@ -15,6 +15,22 @@
 using namespace cohflow;
 using namespace cohflow::testing;
 
+namespace
+{
+  /// Two solves of one problem that must agree to the solvers' tolerances
+  /// (Newton 1e-7 ||F||, CG 1e-8): flux to 1e-6 relative, the error
+  /// against the reference to 1e-6.
+  void
+  expect_same_solution(const continuum::FlowSummary &a,
+                       const continuum::FlowSummary &b)
+  {
+    EXPECT_NEAR(a.flux, b.flux, 1e-6 * b.flux);
+    EXPECT_NEAR(a.reference_l2_error.value(),
+                b.reference_l2_error.value(),
+                1e-6);
+  }
+} // namespace
+
 TEST(FlowVerification, BagnoldConvergesAtTheExpectedOrder)
 {
   // u ~ h^1.5 - (h - z)^1.5 has u'' ~ (h - z)^-1/2 at the free surface: u is
@@ -201,10 +217,7 @@ TEST(FlowVerification, AStripIsRefinedAlongItsProfileOnly)
       c.problem.solver.linear_solver = continuum::LinearSolver::automatic;
       ASSERT_TRUE(amg.converged) << amg.diagnosis;
       EXPECT_GT(amg.linear_iterations, 0u);
-      EXPECT_NEAR(amg.flux, s.flux, 1e-6 * s.flux);
-      EXPECT_NEAR(amg.reference_l2_error.value(),
-                  s.reference_l2_error.value(),
-                  1e-6);
+      expect_same_solution(amg, s);
     }
 }
 
@@ -260,10 +273,7 @@ TEST(FlowVerification, AConvergedProfileAsInitialGuessConvergesAtOnce)
   EXPECT_EQ(warm.picard_iterations, 0u);
   EXPECT_LE(warm.newton_iterations, 2u);
   EXPECT_GT(cold.newton_iterations, 10u);
-  EXPECT_NEAR(warm.flux, cold.flux, 1e-6 * cold.flux);
-  EXPECT_NEAR(warm.reference_l2_error.value(),
-              cold.reference_l2_error.value(),
-              1e-6);
+  expect_same_solution(warm, cold);
 }
 
 TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
@@ -273,8 +283,8 @@ TEST(FlowVerification, RoundOffFloorScalesWithPlugViscosityAndMesh)
   // and the unit round-off) is set by the plug: K_ij ~ eta_plug =
   // tau_y/epsilon against F_i ~ f h^2, so it grows by 4 per global
   // refinement and by 10 per decade of 1/epsilon. On the default cohesive
-  // plane (2193 DoFs) it lies far below the tolerance (the criterion does
-  // not act there); at 263 425 DoFs it is 1.6e-7 (docs/flow.md).
+  // plane (387 DoFs) it lies far below the tolerance (the criterion does
+  // not act there); it reaches 1e-2 at 1.3e6 DoFs (docs/flow.md).
   auto       c                                = cohesive_plane_case(1.0);
   const auto r3                               = c.run();
   c.problem.discretization.global_refinements = 4;
